@@ -602,6 +602,16 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
                 if ((st = bob_reduced_new(m, &eq, BOB_LOADS_ALL, &r, err)) != BOB_OK) break;
                 st = bob_reduced_state(r, x, x + f, 0.0, &out->initial, err);
             }
+            if (st == BOB_ERR_ASSEMBLY) {
+                /* the model assembles (it did at the start); the shooting's iterate does
+                 * not: the search diverged, a failed simulation */
+                bob_error_set(err, m, NULL,
+                              "no periodic steady state found: the shooting's Newton step "
+                              "left the positions the linkage can take (after %d periods; "
+                              "halved 10 times): the motion may not settle",
+                              it);
+                st = BOB_ERR_DIVERGED;
+            }
             if (!r) break;
         }
         if (st != BOB_OK) break;

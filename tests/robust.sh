@@ -295,5 +295,61 @@ res=$(timeout 20 "$bobsim" simulate "$out/undamped.yaml" --steady --torque 10 2>
 err=$( (trap '' XFSZ; ulimit -f 0; timeout 20 "$bobsim" modes models/single_pivot.yaml \
         --frf 40:130:5 --csv "$out/frf.csv" 2>&1 >/dev/null) ); st=$?
 [ "$st" -eq 7 ] && [ ! -e "$out/frf.csv" ] && ok || bad "modes --frf --csv write failure: $st, $err"
+# --- 22. the R-matrix method gives no silent wrong answer (issue's defect 4) -----------------
+# digits FILE BACKEND DT: the correct digits of `bobsim benchmark` (its CSV), or "failed"
+digits() {
+  rm -f "$out/d.csv"
+  timeout 60 "$bobsim" benchmark "$1" --backend "$2" --dt "$3" --csv "$out/d.csv" >/dev/null 2>&1
+  awk -F, 'NR == 2 { print ($10 == 0 ? $5 : "failed") }' "$out/d.csv" 2>/dev/null
+}
+# at_least VALUE MIN: VALUE is a number >= MIN
+at_least() { awk -v v="$1" -v m="$2" 'BEGIN { exit !(v + 0 == v && v >= m) }'; }
+# the user's plain files: A01 with only the point coordinates to choose from, A02 without
+# its integrator: key
+sed -e '/^coordinates:/,/^$/d' -e '/^independent:/d' $A01 > "$out/a01_plain.yaml"
+grep -v '^integrator:' models/benchmarks/A02_nfourbar_N2.yaml > "$out/a02_plain.yaml"
+{ cat "$out/a02_plain.yaml"; echo 'independent: [B0.x]'; } > "$out/a02_b0x.yaml"
+# A01, Cartesian coordinates only: the partition follows the swing (x and y exchanged as
+# R grows), second order: 0.6 digits a halving (it was 2.08 digits at 1e-3 s, 1.16 at 2.5e-4 s)
+d1=$(digits "$out/a01_plain.yaml" rmatrix 1e-3) d4=$(digits "$out/a01_plain.yaml" rmatrix 2.5e-4)
+at_least "$d1" 2.9 && at_least "$d4" 4.0 && at_least "$(awk -v a="$d4" -v b="$d1" 'BEGIN{print a-b}')" 1.1 \
+  && ok || bad "A01 with Cartesian coordinates on rmatrix: $d1 digits at 1e-3 s, $d4 at 2.5e-4 s"
+# A02 from the plain file: `auto` passes the ten flat positions (it was 0.84 digits at
+# 1e-3 s, silently, and failed at 0.714 s at 1e-4 s)
+d1=$(digits "$out/a02_plain.yaml" natural 1e-3) d4=$(digits "$out/a02_plain.yaml" natural 1e-4)
+at_least "$d1" 2.9 && at_least "$d4" 5.0 && ok \
+  || bad "A02 without its integrator: key: $d1 digits at 1e-3 s, $d4 at 1e-4 s"
+# the R-matrix method named: stopped with status 4 and the time, never a wrong answer
+expect 4 "R-matrix method\) failed at t = 0\.7144.*near a singular position.*integrator: ali3p" \
+  simulate "$out/a02_plain.yaml" --backend rmatrix --dt 1e-4 --duration 1
+# with B0.x named independent, B0.x reaches its turning point at the flat position and the
+# steps there lose energy (1e-3 to 0.15 J each at 1e-3 s): the energy monitor stops it
+expect 4 "R-matrix method\) failed at t = 0\.71[0-9]* s: the step changed the energy by -0\.0[0-9]+ J" \
+  simulate "$out/a02_b0x.yaml" --backend rmatrix --dt 1e-3 --duration 1
+# and `auto` leaves the R-matrix method for ALI3-P as |R| grows there (second order: 2.57
+# digits at 1e-3 s, 4.57 at 1e-4 s)
+d1=$(digits "$out/a02_b0x.yaml" natural 1e-3)
+at_least "$d1" 2.4 && ok || bad "A02 with B0.x independent on auto: $d1 digits at 1e-3 s"
+# --- 23. one exit status per row of the table (the issue's defect 11) -------------------------
+# an angle relation that holds the driven crank: the constraints contradict each other
+# once the driver turns, so the linkage cannot assemble as driven (was 4 on natural with
+# "cannot start the augmented Lagrangian integrator", and 0 on rmatrix, which dropped the
+# redundant row and ran a crank that turned against its relation)
+sed '/^angle_relations:/a\  - {name: crank held, vector: [10, 11], relative_to: frame, angle_deg: 0}' \
+  models/single_pivot.yaml > "$out/held.yaml"
+for be in natural rmatrix ode; do
+  expect 3 "held.yaml:[0-9]+: [^ ]+: the linkage cannot assemble as driven: the angle constraint of '(theta|crank held)'" \
+    simulate "$out/held.yaml" --revolutions 1 --backend $be
+done
+expect 0 "" simulate "$out/held.yaml" --revolutions 1 --legs fixed   # held legs: consistent
+# a massless tail hinged to A01's mass: ALI3-P's leading matrix is singular; that start
+# failure exited 5, the same message with no consistent accelerations 4: now both 4
+sed -e 's/^  P1: {at: \[1, 0\], mass: 1.0}.*/  P1: {at: [1, 0], mass: 1.0}\n  Q: [1.5, 0]/' \
+    -e 's/^  link: {points: \[O, P1\], mass: 0}.*/  link: {points: [O, P1], mass: 0}\n  tail: {points: [P1, Q], mass: 0}/' \
+    -e '/^independent:/d' $A01 > "$out/tail.yaml"
+for be in ali3p ali3p4; do
+  expect 4 "cannot start the augmented Lagrangian integrator: no consistent accelerations at t = 0 s" \
+    simulate "$out/tail.yaml" --duration 1 --backend $be
+done
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

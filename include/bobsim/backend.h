@@ -60,7 +60,10 @@ typedef struct bob_solver_stats {
     long repartitions;        /* changes of the independent coordinates */
     int method;               /* natural coordinates: 1 R-matrix method, 2 augmented
                                  Lagrangian (ALI3-P), 3 its triple jump (ALI3-P4); 0 other
-                                 backends */
+                                 backends; the method of the run's last step */
+    int switched;             /* 1: the automatic integrator left the R-matrix method for
+                                 ALI3-P at switched_at (a step it could not take) */
+    double switched_at;       /* s */
 } bob_solver_stats;
 
 typedef struct bob_backend_ops {

@@ -533,8 +533,9 @@ static double driver_power(al *a)
     return p;
 }
 
-static bob_status al_create_with(const bob_model *m, const bob_initial *init, double dt,
-                                 int composed, void **ctx, bob_error *err)
+static bob_status al_create_with(const bob_model *m, const bob_initial *init, const double *qdd,
+                                 const double *lambda, double t0, double dt, int composed,
+                                 void **ctx, bob_error *err)
 {
     *ctx = NULL;
     if (!(dt > 0) || !isfinite(dt)) {
@@ -575,7 +576,7 @@ static bob_status al_create_with(const bob_model *m, const bob_initial *init, do
     memcpy(s->q, init->q, sizeof *s->q * (size_t)n);
     memcpy(s->qd, init->qd, sizeof *s->qd * (size_t)n);
     s->h = dt;
-    s->t = 0;
+    s->t = t0;
     a->dt = dt;
     if (composed) {
         /* the triple jump: g1 = 1 / (2 - 2^(1/3)), g2 = 1 - 2 g1 (negative) */
@@ -603,16 +604,25 @@ static bob_status al_create_with(const bob_model *m, const bob_initial *init, do
     double beta = AL_PENALTY * mmax / (jmax * jmax); /* h^2/4 alpha */
     a->alpha = 4.0 * beta / (dt * dt);
     a->alpha0 = a->alpha;
-    bob_status st = factor_leading(a, beta, 0) ? BOB_OK : BOB_ERR_INTERNAL;
+    /* a singular leading matrix (M not definite on the free motions) is the same start
+     * failure as no consistent accelerations, reported the same way */
+    bob_status st = factor_leading(a, beta, 0) ? BOB_OK : BOB_ERR_DIVERGED;
     if (st == BOB_OK) {
         /* make the given velocities consistent (they should be already) */
         project(a, s->qd, s->phit, beta);
-        st = consistent_accelerations(a, beta);
+        if (qdd && lambda) {
+            /* given, consistent (the R-matrix method's at the same state): near a singular
+             * position the iteration for them converges too slowly */
+            memcpy(s->qdd, qdd, sizeof *s->qdd * (size_t)n);
+            memcpy(a->lambda, lambda, sizeof *a->lambda * (size_t)nr);
+        } else
+            st = consistent_accelerations(a, beta);
     }
     if (st != BOB_OK) {
         bob_error_set(err, m, NULL,
                       "cannot start the augmented Lagrangian integrator: no consistent "
-                      "accelerations at t = 0");
+                      "accelerations at t = %g s",
+                      t0);
         al_free(a);
         return st;
     }
@@ -763,13 +773,23 @@ static bob_status al_step(void *ctx, bob_error *err)
 static bob_status al_create(const bob_model *m, const bob_initial *init, double dt, void **ctx,
                             bob_error *err)
 {
-    return al_create_with(m, init, dt, 0, ctx, err);
+    return al_create_with(m, init, NULL, NULL, 0.0, dt, 0, ctx, err);
 }
 
 static bob_status al_create4(const bob_model *m, const bob_initial *init, double dt, void **ctx,
                              bob_error *err)
 {
-    return al_create_with(m, init, dt, 1, ctx, err);
+    return al_create_with(m, init, NULL, NULL, 0.0, dt, 1, ctx, err);
+}
+
+bob_status nat_ali3p_create_at(const bob_model *m, const double *q, const double *qd,
+                               const double *qdd, const double *lambda, double t0, double dt,
+                               void **ctx, bob_error *err)
+{
+    bob_initial init = {0};
+    init.q = (double *)q;
+    init.qd = (double *)qd;
+    return al_create_with(m, &init, qdd, lambda, t0, dt, 0, ctx, err);
 }
 
 static void al_state(const void *ctx, bob_backend_state *out)

@@ -159,6 +159,17 @@ typedef struct nat {
     double *link_torque; /* per angle relation: reaction torque on its vector's body (N m) */
     int *row_k;          /* per constraint row: its place among the rows used, -1 */
     int *wheel_k;        /* per wheel: its y_hub = R row's place among the rows used, -1 */
+    /* R-matrix monitor (rmatrix.c) */
+    double r_norm;       /* largest |R| entry of the last evaluation (m/m, m/rad or rad/m) */
+    double rank_ratio;   /* the Jacobian's smallest kept QR pivot over its largest, at the
+                            last partition: small near a singular position */
+    double r_switch;     /* automatic choice: the partition is chosen anew above this r_norm */
+    int conservative;    /* no damper, torque, chain nor driver: the energy is a constant */
+    double energy;       /* J: kinetic + gravity + springs at the last accepted step */
+    double kinetic_max;  /* J: the largest kinetic energy so far (the energy monitor's scale) */
+    double energy_scale; /* J: the model's weight x extent + springs + kinetic at the start */
+    int bad_passage;     /* the last failed step lost the partition (a singular position) */
+    double bad_jump;     /* J: the energy change of that step (0: none measured) */
     bob_solver_stats stats;
 } nat;
 
@@ -197,6 +208,9 @@ NAT_HIDDEN nat *nat_new(const bob_model *m, const double *q_approx);
 NAT_HIDDEN nat *nat_new_drawn(const bob_model *m);
 NAT_HIDDEN bob_status nat_partition(nat *s, bob_error *err);
 NAT_HIDDEN int nat_analyze_dependent(nat *s);
+/* The constraint Jacobian's smallest kept QR pivot over its largest at s->q (-1: LAPACK
+ * failed): it falls to 0 at a singular position, whatever the partition. */
+NAT_HIDDEN double nat_rank_ratio(nat *s);
 NAT_HIDDEN int nat_factor_dependent(nat *s);
 NAT_HIDDEN void nat_solve_dependent(nat *s, double *b, int nrhs);
 NAT_HIDDEN void nat_solve_dependent_transposed(nat *s, double *b);
@@ -225,9 +239,19 @@ NAT_HIDDEN bob_status nat_assemble(nat *s, bob_error *err);
 NAT_HIDDEN bob_status nat_start(const bob_model *m, nat **out, bob_error *err);
 NAT_HIDDEN void nat_fill_initial(const nat *s, bob_initial *out);
 
+/* ali3p.c: ALI3-P (the backend bob_backend_ali3p's context) started at time t0 (s) from
+ * the consistent state q, qd and, when given, its accelerations qdd and the multipliers
+ * lambda of every constraint row; the automatic integrator continues a run on it. */
+NAT_HIDDEN bob_status nat_ali3p_create_at(const bob_model *m, const double *q, const double *qd,
+                                          const double *qdd, const double *lambda, double t0,
+                                          double dt, void **ctx, bob_error *err);
+
 /* rmatrix.c */
 NAT_HIDDEN bob_status nat_evaluate(nat *s, double *zdd);
 NAT_HIDDEN bob_status nat_evaluate_at(nat *s, const double *z, const double *zd, double *zdd);
 NAT_HIDDEN void nat_wheel_loads(nat *s);
+/* The accelerations (s->qdd) and the multipliers of every constraint row (lambda, nr; 0 on
+ * the rows the partition leaves out) at s's state; 0 when it cannot be evaluated. */
+NAT_HIDDEN int nat_multipliers(nat *s, double *lambda);
 
 #endif

@@ -162,6 +162,25 @@ nat *nat_new(const bob_model *m, const double *q_approx)
     return s;
 }
 
+double nat_rank_ratio(nat *s)
+{
+    int n = s->n, nr = s->nr;
+    nat_sys_eval(s->sys, s->q, NULL, s->t, NULL, s->jac, NULL, NULL);
+    double *jt = malloc(sizeof *jt * (size_t)n * nr + sizeof *jt);
+    int *perm = malloc(sizeof *perm * (size_t)(n > nr ? n : nr) + sizeof *perm);
+    double ratio = -1;
+    if (jt && perm) {
+        for (int r = 0; r < nr; r++)
+            for (int c = 0; c < n; c++)
+                jt[c + (size_t)r * n] = s->jac[r + (size_t)c * nr];
+        int rank = nat_qr_rank(jt, n, nr, perm);
+        if (rank > 0) ratio = fabs(jt[(rank - 1) + (size_t)(rank - 1) * n]) / fabs(jt[0]);
+    }
+    free(jt);
+    free(perm);
+    return ratio;
+}
+
 /* Chooses the constraint rows (independent ones) and the coordinate partition at s->q. */
 bob_status nat_partition(nat *s, bob_error *err)
 {
@@ -187,6 +206,8 @@ bob_status nat_partition(nat *s, bob_error *err)
         bob_error_set(err, m, NULL, "LAPACK failed in the rank decision");
         return BOB_ERR_INTERNAL;
     }
+    /* how far the Jacobian is from losing rank: its smallest kept pivot over the largest */
+    s->rank_ratio = rank > 0 ? fabs(jt[(rank - 1) + (size_t)(rank - 1) * n]) / fabs(jt[0]) : 1.0;
     s->nd = rank;
     s->f = n - rank;
     for (int k = 0; k < rank; k++)

@@ -205,6 +205,38 @@ bob_status nat_assemble(nat *s, bob_error *err)
     return st;
 }
 
+/* 1 when the constraints, redundant at the start, contradict each other once the driver
+ * turns: the velocity problem of the rows used, Phi_d qd_d = -Phi_t - Phi_z zd (zd = 0),
+ * leaves a residual Phi_q qd + Phi_t in the rows the rank decision set aside (an angle
+ * relation that holds the driven crank, say). The offending constraint goes to *worst. */
+static int contradicts_driver(nat *s, const cons **worst)
+{
+    int n = s->n, nr = s->nr;
+    *worst = NULL;
+    if (s->nd == nr) return 0; /* no row set aside */
+    double *qd = malloc(sizeof *qd * (size_t)n + sizeof *qd);
+    if (!qd) return 0;
+    memcpy(qd, s->qd, sizeof *qd * (size_t)n);
+    nat_sys_eval(s->sys, s->q, NULL, s->t, NULL, s->jac, s->phit, NULL);
+    for (int c = 0; c < s->f; c++)
+        s->qd[s->ind[c]] = 0;
+    nat_solve_velocity(s);
+    double scale = nat_max_abs(s->phit, nr), miss = 0;
+    int at = -1;
+    for (int r = 0; r < nr; r++) {
+        double v = s->phit[r];
+        for (int c = 0; c < n; c++)
+            v += s->jac[r + (size_t)c * nr] * s->qd[c];
+        if (fabs(v) > miss) miss = fabs(v), at = r;
+    }
+    memcpy(s->qd, qd, sizeof *qd * (size_t)n);
+    free(qd);
+    if (!(scale > 0) || !(miss > 1e-6 * scale) || at < 0) return 0;
+    for (int k = 0; k < s->sys->ncons; k++)
+        if (s->sys->c[k].row <= at) *worst = &s->sys->c[k];
+    return 1;
+}
+
 /* Assembled solver at t = 0 from the model's approximate positions, partitioned. */
 bob_status nat_start(const bob_model *m, nat **out, bob_error *err)
 {
@@ -224,6 +256,15 @@ bob_status nat_start(const bob_model *m, nat **out, bob_error *err)
                       "independent: the named independent coordinates do not determine the "
                       "others at the assembled position");
         st = BOB_ERR_INPUT;
+    }
+    const cons *w = NULL;
+    if (st == BOB_OK && contradicts_driver(s, &w)) {
+        bob_error_set(err, m, w ? w->src : NULL,
+                      "the linkage cannot assemble as driven: the %s constraint of '%s' holds "
+                      "what the driver turns (the constraints contradict each other once it "
+                      "moves)",
+                      w ? nat_cons_name[w->kind] : "a", w ? w->owner : "?");
+        st = BOB_ERR_ASSEMBLY;
     }
     if (st != BOB_OK) {
         nat_free(s);

@@ -11,6 +11,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* the partition monitor: the independent coordinates are chosen anew when the largest
+ * entry of R exceeds R_SWITCH_GROWTH times its value at the choice, and R_SWITCH_MIN */
+#define R_SWITCH_MIN 2.0
+#define R_SWITCH_GROWTH 2.0
+/* the energy monitor (conservative models): the largest energy change of one step, a
+ * fraction of the model's energy scale (energy_scale) or of its largest kinetic energy so
+ * far, whichever is larger */
+#define ENERGY_JUMP 1e-4
+/* Measured on A02 N = 2 (J, the energy scale 98 J): the largest one-step
+ * change 1.1e-5 with the automatic partition at 1e-3 s, typically 3e-8; with B0.x named
+ * independent the steps next to a flat position lose 1e-3 to 0.15 each (B0.x is at its
+ * turning point there). */
+
 /* Reduced dynamics at the current s->q (independent part), s->qd (independent part),
  * s->t: solves position, velocity, acceleration; fills s->qdd. zdd gets z''. */
 bob_status nat_evaluate(nat *s, double *zdd)
@@ -64,6 +77,74 @@ bob_status nat_evaluate(nat *s, double *zdd)
     return BOB_OK;
 }
 
+/* The largest entry of R between point coordinates (dependent rows, independent columns,
+ * both in m, so the entry is a pure number): how far the dependent points move per unit of
+ * an independent point coordinate. It grows without bound as that coordinate approaches
+ * a turning point (a pendulum's x at the bottom of its swing), where a Cartesian
+ * coordinate stops being a choice. Entries of an angle or distance coordinate have units
+ * (m/rad) and are left out; so is every model with angle or distance coordinates or
+ * sliders, where R's size is no measure of the choice (a collar flying out along a turning
+ * rod grows R in m/rad without any loss of conditioning). */
+static double r_norm(const nat *s)
+{
+    double r = 0;
+    int np2 = 2 * s->m->npoints;
+    if (s->m->ncoords > 0 || s->m->nsliders > 0) return 0;
+    for (int c = 0; c < s->f; c++) {
+        if (s->ind[c] >= np2) continue;
+        for (int k = 0; k < s->nd; k++)
+            if (s->dep[k] < np2) r = fmax(r, fabs(s->R[s->dep[k] + (size_t)c * s->n]));
+    }
+    return r;
+}
+
+/* 1 when nothing does work on the model but gravity, springs and the constraints (no
+ * damper, torque, chain, nor a rheonomic driver or angle), so that its energy is a
+ * constant of the motion that a step may only change by its truncation error. */
+static int is_conservative(const nat *s)
+{
+    const bob_model *m = s->m;
+    if (m->ntorques > 0 || m->nchains > 0) return 0;
+    for (int k = 0; k < m->nsprings; k++)
+        if (m->springs[k].damping != 0) return 0;
+    for (int k = 0; k < s->sys->ncons; k++) {
+        const cons *c = &s->sys->c[k];
+        if ((c->kind == C_DRIVER || c->kind == C_ANGLE) && c->omega != 0) return 0;
+    }
+    return 1;
+}
+
+/* The model's energy scale (J) at the start: its weight times the extent of its points
+ * (the largest change of potential energy of gravity a motion of that size makes), its
+ * springs' energy and its kinetic energy. The energy monitor measures a step's change
+ * against it (and the largest kinetic energy since), so that a start from rest, where
+ * the kinetic energy is still small, is not held to a tighter bound. */
+static double energy_scale(nat *s)
+{
+    const bob_model *m = s->m;
+    double mass = 0, lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (int b = 0; b < m->nbodies; b++)
+        mass += m->bodies[b].mass;
+    for (int p = 0; p < m->npoints; p++)
+        for (int k = 0; k < 2; k++) {
+            lo[k] = fmin(lo[k], s->q[2 * p + k]);
+            hi[k] = fmax(hi[k], s->q[2 * p + k]);
+        }
+    double extent = m->npoints > 0 ? fmax(hi[0] - lo[0], hi[1] - lo[1]) : 0;
+    nat_split_state(m, s->q, s->qd, s->pos, s->vel);
+    bob_energy e = bob_energy_eval(m, s->pos, s->vel, s->t);
+    return mass * hypot(m->gravity[0], m->gravity[1]) * extent + fabs(e.spring) + e.kinetic;
+}
+
+/* The energy (J: kinetic + gravity + springs) of the solver's state; *kinetic its kinetic part. */
+static double state_energy(nat *s, double *kinetic)
+{
+    nat_split_state(s->m, s->q, s->qd, s->pos, s->vel);
+    bob_energy e = bob_energy_eval(s->m, s->pos, s->vel, s->t);
+    *kinetic = e.kinetic;
+    return e.kinetic + e.gravity + e.spring;
+}
+
 /* Sets the independent coordinates and rates and evaluates. */
 bob_status nat_evaluate_at(nat *s, const double *z, const double *zd, double *zdd)
 {
@@ -95,6 +176,13 @@ static bob_status nat_create(const bob_model *m, const bob_initial *init, double
     double zdd[8];
     if (st == BOB_OK) st = nat_evaluate(s, zdd);
     if (st == BOB_OK) nat_wheel_loads(s);
+    if (st == BOB_OK) {
+        s->r_norm = r_norm(s);
+        s->r_switch = fmax(R_SWITCH_MIN, R_SWITCH_GROWTH * s->r_norm);
+        s->conservative = is_conservative(s);
+        s->energy = state_energy(s, &s->kinetic_max);
+        s->energy_scale = energy_scale(s);
+    }
     if (st != BOB_OK) {
         if (!err->msg[0]) bob_error_set(err, m, NULL, "cannot start the natural-coordinate solver");
         nat_free(s);
@@ -303,6 +391,20 @@ void nat_wheel_loads(nat *s)
     }
 }
 
+int nat_multipliers(nat *s, double *lambda)
+{
+    double zdd[8];
+    if (nat_evaluate(s, zdd) != BOB_OK) return 0;
+    double *b = s->rhs, *mq = s->MR;
+    nat_mass_times(s, s->qdd, mq);
+    for (int k = 0; k < s->nd; k++)
+        b[k] = s->Q[s->dep[k]] - mq[s->dep[k]];
+    nat_solve_dependent_transposed(s, b);
+    for (int r = 0; r < s->nr; r++)
+        lambda[r] = s->row_k[r] >= 0 ? b[s->row_k[r]] : 0.0;
+    return 1;
+}
+
 static bob_status nat_step(void *ctx, bob_error *err)
 {
     nat *s = ctx;
@@ -313,6 +415,9 @@ static bob_status nat_step(void *ctx, bob_error *err)
     memcpy(qdd0, s->qdd, sizeof *qdd0 * (size_t)n);
     int iterations = 0;
     bob_status st = BOB_ERR_DIVERGED;
+    double energy = s->energy, kinetic = 0;
+    s->bad_passage = 0;
+    s->bad_jump = 0;
     /* attempts: as is; with a fresh tangent; with a fresh partition (automatic choice) */
     for (int attempt = 0; attempt < 3; attempt++) {
         if (attempt > 0) {
@@ -328,27 +433,69 @@ static bob_status nat_step(void *ctx, bob_error *err)
         }
         st = try_step(s, q0, qd0, qdd0, &iterations);
         s->stats.newton_iterations += iterations;
+        if (st == BOB_OK && s->conservative) {
+            /* the energy monitor: a step that changes a constant energy by more than
+             * ENERGY_JUMP of the largest kinetic energy is not a truncation error: the
+             * partition has lost its conditioning (or the step jumped onto another branch
+             * of the motion over a singular position) */
+            energy = state_energy(s, &kinetic);
+            double jump = energy - s->energy;
+            double scale = fmax(s->energy_scale, fmax(s->kinetic_max, kinetic));
+            if (!(fabs(jump) <= ENERGY_JUMP * scale)) {
+                st = BOB_ERR_DIVERGED;
+                s->bad_passage = 1;
+                s->bad_jump = jump;
+            }
+        }
         if (st == BOB_OK) break;
     }
     if (st == BOB_OK) {
         s->stats.steps++;
+        s->energy = energy;
+        s->kinetic_max = fmax(s->kinetic_max, kinetic);
         if (iterations > 4) s->have_tangent = 0;
-        /* change the independent coordinates before they become a poor choice */
-        if (s->auto_partition && s->pivot_ratio < 1e-3) {
+        /* change the independent coordinates before they become a poor choice: when R
+         * has grown R_SWITCH_GROWTH times since the choice (and past R_SWITCH_MIN), or the
+         * LU's pivots spread */
+        s->r_norm = r_norm(s);
+        if (s->auto_partition && (s->r_norm > s->r_switch || s->pivot_ratio < 1e-3)) {
             if (nat_partition(s, err) == BOB_OK) {
                 s->stats.repartitions++;
                 double zdd[8];
                 st = nat_evaluate(s, zdd);
+                s->r_norm = r_norm(s);
+                s->r_switch = fmax(R_SWITCH_MIN, R_SWITCH_GROWTH * s->r_norm);
             }
         }
     }
     if (st == BOB_OK) nat_wheel_loads(s);
-    if (st != BOB_OK)
-        bob_error_set(err, s->m, NULL, "natural-coordinate solver failed at t = %.6f s (%s)",
-                      t0 + s->h,
-                      st == BOB_ERR_ASSEMBLY ? "the linkage reached a singular or impossible "
-                                               "position"
-                                             : "the step did not converge or left finite values");
+    if (st != BOB_OK) {
+        /* leave the state at the step's start (the automatic integrator continues from it) */
+        memcpy(s->q, q0, sizeof *q0 * (size_t)n);
+        memcpy(s->qd, qd0, sizeof *qd0 * (size_t)n);
+        memcpy(s->qdd, qdd0, sizeof *qdd0 * (size_t)n);
+        s->t = t0;
+        if (s->bad_passage)
+            bob_error_set(err, s->m, NULL,
+                          "natural-coordinate solver (R-matrix method) failed at t = %.6f s: "
+                          "the step changed the energy by %.3g J, more than its truncation "
+                          "error can (the independent coordinates lost their conditioning, "
+                          "near a singular position or a turning point of one of them); "
+                          "integrator: ali3p passes singular positions",
+                          t0 + s->h, s->bad_jump);
+        else if (s->pivot_ratio < 1e-3)
+            bob_error_set(err, s->m, NULL,
+                          "natural-coordinate solver (R-matrix method) failed at t = %.6f s: "
+                          "near a singular position (the constraint Jacobian loses rank; the "
+                          "LU's pivot ratio is %.2g); integrator: ali3p passes singular "
+                          "positions",
+                          t0 + s->h, s->pivot_ratio);
+        else
+            bob_error_set(
+                err, s->m, NULL, "natural-coordinate solver failed at t = %.6f s (%s)", t0 + s->h,
+                st == BOB_ERR_ASSEMBLY ? "the linkage reached a singular or impossible position"
+                                       : "the step did not converge or left finite values");
+    }
     if (st == BOB_ERR_ASSEMBLY) st = BOB_ERR_DIVERGED; /* after the start: a failed run */
     if (st == BOB_OK) {
         memcpy(s->qdd_prev, qdd0, sizeof *qdd0 * (size_t)n);

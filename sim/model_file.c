@@ -1346,6 +1346,18 @@ static bob_status read_chain(loader *L, const item *it)
         return fail(L, &v, "the cog's pitch (%g m) differs from the ring's (%g m): one chain",
                     pitch, c->pitch);
     if (!c->ring_teeth) c->pitch = pitch;
+    {
+        /* the chain's straight run is the sprockets' outer tangent: it exists only when the
+         * centres lie farther apart than the radii differ (else no force, silently) */
+        const bob_point *a = &L->m->points[c->ring_centre], *b = &L->m->points[c->cog_centre];
+        double dist = hypot(b->x - a->x, b->y - a->y);
+        if (!(dist > fabs(c->ring_radius - c->cog_radius)))
+            return fail(L, &v,
+                        "the cog's centre '%s' is %.3g m from the ring's '%s', not more than "
+                        "their radii differ (%.3g m): the chain has no straight run between "
+                        "them, so no force",
+                        b->name, dist, a->name, fabs(c->ring_radius - c->cog_radius));
+    }
     TRY(need(L, it, "torque", &v));
     TRY(read_ref(L, &v, REF_TORQUE, &c->torque));
     return chain_ratios(L, c);

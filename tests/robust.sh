@@ -351,5 +351,46 @@ for be in ali3p ali3p4; do
   expect 4 "cannot start the augmented Lagrangian integrator: no consistent accelerations at t = 0 s" \
     simulate "$out/tail.yaml" --duration 1 --backend $be
 done
+# --- 24. the smaller defects (the issue's defect 12) ---------------------------------------
+# the messages give the real bounds
+expect 2 "--steady-tol must be a number in \[1e-12, 0.1\] \(is '1e-13'\)" simulate \
+  models/single_pivot.yaml --steady --steady-tol 1e-13
+expect 2 "--rel must be a number in \[1e-6, 0.2\] \(is '1e-7'\)" sensitivity \
+  models/single_pivot.yaml --rel 1e-7
+# a hanging chain of 10 links (10 degrees of freedom): info shows it, auto runs it on
+# ALI3-P, the R-matrix method (fixed arrays of 8) refuses it with the reason; ODE runs it
+python3 - "$out/chain10.yaml" <<'PY'
+import sys
+n = 10
+t = ["name: hanging chain", "gravity: {g: 9.81, grade_percent: 0}", "points:",
+     "  P0: {at: [0, 0], fixed: true}"]
+t += [f"  P{i}: [{0.1 * i:.1f}, 0]" for i in range(1, n + 1)]
+t += ["bodies:"] + [f"  link{i}: {{points: [P{i-1}, P{i}], mass: 0.1, inertia: 1e-4}}"
+                    for i in range(1, n + 1)]
+open(sys.argv[1], "w").write("\n".join(t + ["start: assembled"]) + "\n")
+PY
+timeout 20 "$bobsim" info "$out/chain10.yaml" 2>/dev/null | grep -Eq "^bodies +10$" && ok \
+  || bad "info refuses a chain of 10 links"
+expect 0 "" simulate "$out/chain10.yaml" --duration 0.5 --dt 1e-3
+expect 2 "10 degrees of freedom with its driver; the R-matrix method, the statics, the steady state and modes take at most 8 \(integrator: ali3p" \
+  simulate "$out/chain10.yaml" --duration 0.5 --backend rmatrix
+expect 0 "" simulate "$out/chain10.yaml" --duration 0.5 --dt 1e-3 --backend ode
+# the slider-crank with a 1000 m guide: ALI3-P passes (the slider's row is the point's
+# distance from its line; its 1000-times-larger Jacobian entries starved the penalty)
+sed 's/  G: {at: \[1, 0\], fixed: true}/  G: {at: [1000, 0], fixed: true}/' models/slider_crank.yaml \
+  > "$out/guide1000.yaml"
+for be in ali3p ali3p4 natural; do
+  d1=$(digits "$out/guide1000.yaml" $be 1e-3)
+  at_least "$d1" 12 && ok || bad "slider-crank with a 1000 m guide on $be: $d1 digits"
+done
+# ALI3-P4 on the reference bike at its default step: the failure names the step and the
+# backward sub-step, never a negative time
+expect 4 "ALI3-P4\) failed in the step from t = 0.000000 to 0.00[0-9]+ s: its sub-step 2 of 3 \(-0.0085 s, backwards in time\)" \
+  simulate models/single_pivot.yaml --backend ali3p4
+# a ring and a cog on the same centre: refused (the chain force was silently 0)
+sed 's/  cog: {body: rear_wheel, centre: 5,/  cog: {body: right_crank, centre: 10,/' \
+  models/single_pivot.yaml > "$out/samecentre.yaml"
+expect 2 "samecentre.yaml:[0-9]+: chain.cog: the cog's centre '10' is 0 m from the ring's '10'.*no straight run" \
+  info "$out/samecentre.yaml"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

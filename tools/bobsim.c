@@ -732,7 +732,7 @@ static void usage_sensitivity(FILE *to)
                 "Sorted by the size of the power's sensitivity.\n"
                 "  run options as for simulate (--legs, --gear, --param, --backend, --dt, ...;\n"
                 "  not --steady: the steady state is always used; not --export-mjcf)\n"
-                "  --rel H      relative step h, (0, 0.2] (default 0.01)\n"
+                "  --rel H      relative step h, [1e-6, 0.2] (default 0.01)\n"
                 "  --csv FILE   the table as CSV\n");
 }
 
@@ -797,7 +797,7 @@ static int cmd_sensitivity(int argc, char **argv)
         } else if (v && strcmp(argv[i], "--rel") == 0) {
             if (bob_cli_number(v, 1e-6, 0.2, &h)) {
                 free(rest);
-                return bob_cli_fail(2, "--rel must be a number in (0, 0.2] (is '%s')", v);
+                return bob_cli_fail(2, "--rel must be a number in [1e-6, 0.2] (is '%s')", v);
             }
             i++;
         } else {

@@ -78,8 +78,8 @@ void bob_run_opts_help_for(FILE *to, unsigned unused)
     if (!(unused & BOB_RO_STEADY_TOL))
         fprintf(to, "  --steady-tol X        shooting tolerance: residual of the period map "
                     "relative\n"
-                    "                        to the motion over a period, (0, 0.1] (default "
-                    "1e-3)\n");
+                    "                        to the motion over a period, [1e-12, 0.1] "
+                    "(default 1e-3)\n");
     if (!(unused & BOB_RO_QUIET))
         fprintf(to, "  --quiet               no progress on stderr (sweep's and uq's; the other\n"
                     "                        commands print none)\n");
@@ -209,7 +209,7 @@ int bob_run_opts_parse(bob_run_opts *o, int argc, char **argv, int *i, int *stat
             *status = bob_cli_fail(2, "--start must be equilibrium or assembled (is '%s')", v);
     } else if (strcmp(a, "--steady-tol") == 0) {
         if (bob_cli_number(v, 1e-12, 0.1, &o->steady_tol))
-            *status = bob_cli_fail(2, "--steady-tol must be a number in (0, 0.1] (is '%s')", v);
+            *status = bob_cli_fail(2, "--steady-tol must be a number in [1e-12, 0.1] (is '%s')", v);
     } else if (strcmp(a, "--param") == 0) {
         const char *eq = strchr(v, '=');
         double value;

@@ -762,6 +762,19 @@ static bob_status al_step(void *ctx, bob_error *err)
     for (int k = 0; k < a->nsub; k++) {
         double t1 = k + 1 == a->nsub ? t0 + dt : t + a->g[k] * dt;
         bob_status st = al_substep(a, a->g[k] * dt, a->g[k], t1, err);
+        if (st != BOB_OK && a->nsub > 1)
+            /* the sub-step's own end time can lie before the run's start (the first step's
+             * middle sub-step ends at -0.35 dt): name the step and the sub-step */
+            bob_error_set(err, s->m, NULL,
+                          "augmented Lagrangian integrator (ALI3-P4) failed in the step from "
+                          "t = %.6f to %.6f s: its sub-step %d of 3 (%.3g s%s) did not converge "
+                          "or left finite values%s",
+                          t0, t0 + dt, k + 1, a->g[k] * dt,
+                          a->g[k] < 0 ? ", backwards in time" : "",
+                          a->g[k] < 0 ? " (the triple jump's middle sub-step is 1.70 times the "
+                                        "step: ALI3-P must converge at that step; a smaller "
+                                        "step, or ali3p)"
+                                      : "");
         if (st != BOB_OK) return st;
         t = t1;
     }

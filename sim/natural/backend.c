@@ -38,10 +38,12 @@ typedef struct chooser {
  * bound before any one step's energy change shows it. */
 #define R_LIMIT 4.0
 
-/* 1 when the constraint Jacobian at q has dependent rows. */
-static int redundant(const bob_model *m, const double *q, bob_error *err)
+/* 1 when the constraint Jacobian at q has dependent rows; *dof gets the degrees of
+ * freedom (coordinates less the Jacobian's rank). */
+static int redundant(const bob_model *m, const double *q, int *dof)
 {
     int n = bob_model_ncoordinates(m);
+    *dof = 0;
     nat *s = nat_new_drawn(m);
     if (!s) return 0;
     memcpy(s->q, q, sizeof *s->q * (size_t)n);
@@ -52,8 +54,8 @@ static int redundant(const bob_model *m, const double *q, bob_error *err)
         memcpy(A, s->jac, sizeof *A * (size_t)s->nr * n);
         int rank = nat_qr_rank(A, s->nr, n, NULL);
         r = rank >= 0 && rank < s->nr;
+        if (rank >= 0) *dof = n - rank;
     }
-    (void)err;
     free(A);
     nat_free(s);
     return r;
@@ -66,7 +68,10 @@ static bob_status ch_create(const bob_model *m, const bob_initial *init, double 
     chooser *c = calloc(1, sizeof *c);
     if (!c) return BOB_ERR_INTERNAL;
     int method = m->integrator;
-    if (method == 0) method = redundant(m, init->q, err) ? 2 : 1;
+    int dof = 0;
+    /* automatic: ALI3-P for redundant constraints and for more degrees of freedom than
+     * the R-matrix method holds */
+    if (method == 0) method = redundant(m, init->q, &dof) || dof > NAT_MAX_REDUCED ? 2 : 1;
     c->m = m;
     c->automatic = m->integrator == 0 && method == 1;
     c->switched_at = -1;

@@ -549,20 +549,26 @@ void nat_sys_eval(const nat_sys *s, const double *q, const double *qd, double t,
             int xi = 2 * c->i, xj = 2 * c->j, xk = 2 * c->k;
             double u[2] = {q[xj] - q[xi], q[xj + 1] - q[xi + 1]};
             double w[2] = {q[xk] - q[xi], q[xk + 1] - q[xi + 1]};
-            if (phi) phi[r] = u[0] * w[1] - u[1] * w[0];
+            /* divided by the line's length |u| (constant: i and j are on one body), so that
+             * the row is the point's distance from the line (m) and its Jacobian entries
+             * are of order 1 whatever the guide's length (a 1000 m guide made them 1000
+             * times the others', and ALI3-P's penalty, scaled to the largest entry,
+             * too weak for every other constraint) */
+            double inv = 1.0 / c->a;
+            if (phi) phi[r] = inv * (u[0] * w[1] - u[1] * w[0]);
             if (jac) {
-                J(r, xj) += w[1];
-                J(r, xj + 1) -= w[0];
-                J(r, xk) -= u[1];
-                J(r, xk + 1) += u[0];
-                J(r, xi) += u[1] - w[1];
-                J(r, xi + 1) += w[0] - u[0];
+                J(r, xj) += inv * w[1];
+                J(r, xj + 1) -= inv * w[0];
+                J(r, xk) -= inv * u[1];
+                J(r, xk + 1) += inv * u[0];
+                J(r, xi) += inv * (u[1] - w[1]);
+                J(r, xi + 1) += inv * (w[0] - u[0]);
             }
             if (phit) phit[r] = 0;
             if (gamma) {
                 double du[2] = {qd[xj] - qd[xi], qd[xj + 1] - qd[xi + 1]};
                 double dw[2] = {qd[xk] - qd[xi], qd[xk + 1] - qd[xi + 1]};
-                gamma[r] = 2 * (du[0] * dw[1] - du[1] * dw[0]);
+                gamma[r] = inv * 2 * (du[0] * dw[1] - du[1] * dw[0]);
             }
             break;
         }
@@ -584,7 +590,7 @@ const cons *nat_worst_constraint(const nat_sys *s, const double *q, double t, do
         double r = fabs(phi[c->row]);
         if (c->kind == C_TIED || c->kind == C_FIXED) r = hypot(phi[c->row], phi[c->row + 1]);
         if (c->kind == C_BAR) r = fabs(sqrt(fabs(phi[c->row] + c->a)) - sqrt(c->a));
-        if (c->kind == C_ON_LINE) r = fabs(phi[c->row]) / c->a; /* the point's distance, m */
+        /* C_ON_LINE: the row is the point's distance from its line already (m) */
         if (r > *miss) {
             *miss = r;
             worst = c;

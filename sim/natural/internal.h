@@ -20,7 +20,7 @@
  *   distance  |r_b - r_a|^2 - s^2                         a distance coordinate s
  *   rolling   y_hub - R and x_hub + R phi - c0             no-slip rolling on y = 0
  *   driver    theta - theta0 - omega t                     the rheonomic crank driver
- *   on line   cross(r_j - r_i, r_k - r_i)                a slider's point k on the line
+ *   on line   cross(r_j - r_i, r_k - r_i) / |r_j - r_i|  a slider's point k on the line
  *             through i and j; with an angle row (relative angle fixed) it is a prismatic
  *             joint. Bilinear, so gamma = 2 cross(u', w') is exact.
  * Each kind gives its residual, its Jacobian row, Phi_t, and gamma = Phi'' - Phi_q q''
@@ -57,6 +57,11 @@
 #include "natural.h"
 
 #include <klu.h>
+
+/* The reduced dynamics (the R-matrix method, the statics, the steady state, modes, the
+ * initial velocities' projection) hold their f independent coordinates in fixed arrays:
+ * at most NAT_MAX_REDUCED. Assembly, kinematics and ALI3-P take any number. */
+#define NAT_MAX_REDUCED 8
 
 typedef enum cons_kind {
     C_BAR,
@@ -122,6 +127,7 @@ typedef struct nat {
     int *rows;          /* the nd independent constraint rows used */
     int *dep, *ind;     /* dependent and independent coordinates */
     int auto_partition; /* 1: independent coordinates chosen here, may change */
+    int max_f;          /* the partition refuses more independent coordinates (0: any) */
     double t, h;
     double *q, *qd, *qdd;
     double *phi, *jac, *phit, *gamma; /* full system, nr rows */

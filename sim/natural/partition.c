@@ -251,11 +251,12 @@ bob_status nat_partition(nat *s, bob_error *err)
             is_ind[perm[k]] = 0;
         s->auto_partition = 1;
     }
-    if (s->f > 8) {
+    if (s->max_f > 0 && s->f > s->max_f) {
         bob_error_set(err, m, NULL,
-                      "the model has %d degrees of freedom with its driver; at most 8 are "
-                      "supported",
-                      s->f);
+                      "the model has %d degrees of freedom with its driver; the R-matrix "
+                      "method, the statics, the steady state and modes take at most %d "
+                      "(integrator: ali3p takes any number)",
+                      s->f, s->max_f);
         free(jt);
         free(perm);
         free(is_ind);

@@ -642,6 +642,7 @@ bob_status bob_natural_set_velocities(const bob_model *m, bob_initial *init, bob
     if (!s) return BOB_ERR_INTERNAL;
     memcpy(s->q, init->q, sizeof *s->q * (size_t)n);
     s->t = 0;
+    s->max_f = NAT_MAX_REDUCED;
     bob_status st = nat_partition(s, err);
     if (st == BOB_OK && (st = nat_solve_position(s)) != BOB_OK)
         bob_error_set(err, m, NULL, "initial velocities: the start position is singular");

@@ -41,6 +41,7 @@ bob_status bob_reduced_new(const bob_model *m, const bob_initial *at, bob_load_s
     memcpy(s->qd, at->qd, sizeof *s->qd * (size_t)n);
     s->t = 0;
     s->load_set = set;
+    s->max_f = NAT_MAX_REDUCED;
     bob_status st = nat_partition(s, err);
     if (st == BOB_OK && (st = nat_solve_position(s)) != BOB_OK)
         bob_error_set(err, m, NULL, "reduced dynamics: the state does not assemble");

@@ -172,6 +172,7 @@ static bob_status nat_create(const bob_model *m, const bob_initial *init, double
     memcpy(s->qd, init->qd, sizeof *s->qd * (size_t)n);
     s->h = dt;
     s->t = 0;
+    s->max_f = NAT_MAX_REDUCED;
     bob_status st = nat_partition(s, err);
     double zdd[8];
     if (st == BOB_OK) st = nat_evaluate(s, zdd);

@@ -89,6 +89,32 @@ for tag, old, new in [("integrator_unknown", "start: assembled", "start: assembl
                       ("independent_empty", "independent: [phi]", "independent: []")]:
     cases[f"e_run_{tag}"] = edit(tag, a01, (old, new)).encode()
 
+# ---- the natural solver's integrators named in the file (integrator: rmatrix, ali3p,
+# ali3p4) on what each cannot take, and what it now can -----------------------------------
+a02 = open("models/benchmarks/A02_nfourbar_N2.yaml").read()
+a02_plain = "".join(l for l in a02.splitlines(True) if not l.startswith("integrator:"))
+bike = open("models/single_pivot.yaml").read()
+cases["e_int_rmatrix_turning_point"] = (a02_plain + "integrator: rmatrix\nindependent: [B0.x]\n").encode()
+cases["e_int_rmatrix_cartesian"] = (edit("cart", a01, ("coordinates:\n  phi: {angle: [O, P1]}   # the link's angle from +x, ccw (rad)\n", ""),
+                                         ("independent: [phi]\n", "integrator: rmatrix\n"))).encode()
+held = edit("held", bike, ("angle_relations:\n", "angle_relations:\n  - {name: crank held, vector: [10, 11], relative_to: frame, angle_deg: 0}\n"))
+cases["e_int_rmatrix_held_crank"] = (held + "integrator: rmatrix\n").encode()
+cases["e_int_ali3p_held_crank"] = (held + "integrator: ali3p\n").encode()
+tail = edit("tail", a01, ("  P1: {at: [1, 0], mass: 1.0}", "  P1: {at: [1, 0], mass: 1.0}\n  Q: [1.5, 0]"),
+            ("  link: {points: [O, P1], mass: 0}", "  link: {points: [O, P1], mass: 0}\n  tail: {points: [P1, Q], mass: 0}"),
+            ("independent: [phi]\n", ""))
+cases["e_int_ali3p_massless_tail"] = (tail + "integrator: ali3p\n").encode()
+cases["e_int_ali3p4_massless_tail"] = (tail + "integrator: ali3p4\n").encode()
+chain = ["name: hanging chain", "gravity: {g: 9.81, grade_percent: 0}", "points:",
+         "  P0: {at: [0, 0], fixed: true}"]
+chain += [f"  P{i}: [{0.0707 * i:.4f}, {-0.0707 * i:.4f}]" for i in range(1, 11)]
+chain += ["bodies:"] + [f"  link{i}: {{points: [P{i-1}, P{i}], mass: 0.1, inertia: 1e-4}}" for i in range(1, 11)]
+chain = "\n".join(chain + ["start: assembled"]) + "\n"
+cases["e_int_rmatrix_chain10"] = (chain + "integrator: rmatrix\n").encode()
+cases["e_int_ali3p4_bike"] = (bike + "integrator: ali3p4\n").encode()
+cases["e_int_ali3p_guide1000"] = (edit("guide", slc, ("  G: {at: [1, 0], fixed: true}", "  G: {at: [1000, 0], fixed: true}")) + "integrator: ali3p\n").encode()
+cases["e_int_rmatrix_same_centre"] = (edit("centre", bike, ("  cog: {body: rear_wheel, centre: 5,", "  cog: {body: right_crank, centre: 10,")) + "integrator: rmatrix\n").encode()
+
 
 for name, data in cases.items():
     with open(f"tests/bad/h_{name}.yaml", "wb") as f:

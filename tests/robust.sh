@@ -7,7 +7,8 @@
 # Usage: robust.sh BOBSIM (run from the repository root).
 set -u
 bobsim=$(realpath "$1")
-out=$(mktemp -d)
+# the scratch directory lies in the build tree, beside the program (not in the shared /tmp)
+out=$(mktemp -d "$(dirname "$bobsim")/robust.XXXXXX")
 trap 'rm -rf "$out"' EXIT
 pass=0 fail=0
 ok() { pass=$((pass + 1)); }

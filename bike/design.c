@@ -203,6 +203,8 @@ typedef struct stroke_scan {
     double lo, hi; /* - */
     double rise;   /* -: largest rise of the leverage ratio with travel between neighbours */
     double travel; /* m, NAN when an end does not assemble */
+    double miss_lo, miss_hi; /* m: the shortest and longest shock lengths of the sweep that
+                                did not assemble (NAN when all did) */
 } stroke_scan;
 
 /* Sweeps the shock over the stroke; returns the positions that assembled. The leverage
@@ -221,6 +223,7 @@ static int scan_stroke(const bob_design *d, const bob_model *m, const bob_bike_r
     out->hi = -INFINITY;
     out->rise = -INFINITY;
     out->travel = NAN;
+    out->miss_lo = out->miss_hi = NAN;
     if (n < 2 || n > 256) {
         free(pos), free(rates), free(work);
         bob_error_set(err, m, NULL, "optimize: 2 to 256 sweep points");
@@ -238,6 +241,8 @@ static int scan_stroke(const bob_design *d, const bob_model *m, const bob_bike_r
     for (int k = 0; k < n; k++) {
         if (!ok[k]) {
             prev = NAN;
+            if (isnan(out->miss_lo)) out->miss_lo = s[k];
+            out->miss_hi = s[k];
             continue;
         }
         double lr = d->lever_sign * bob_bike_rate(m, r, &pos[(size_t)k * np],
@@ -274,7 +279,14 @@ static bob_status design_evaluate(void *ctx, const double *x, bob_opt_eval *e)
     if (d->con_used[C_STROKE]) {
         stroke_scan sc;
         int n = d->o.sweep_points, done = scan_stroke(d, m, &r, &sc, &err);
+        /* the share of the sweep's shock lengths that do not assemble: a stroke that
+         * assembles only in part is infeasible, and the message says where */
         set_con(d, e, C_STROKE, (double)(n - done) / n);
+        if (done > 0 && done < n)
+            snprintf(e->msg, sizeof e->msg,
+                     "stroke_assembles: the linkage does not assemble at %d of %d shock lengths "
+                     "of the stroke [%.4g, %.4g] m (from %.4g to %.4g m)",
+                     n - done, n, d->stroke_min, d->stroke_max, sc.miss_lo, sc.miss_hi);
         if (d->con_used[C_TRAVEL])
             set_con(d, e, C_TRAVEL,
                     isfinite(sc.travel)
@@ -653,6 +665,11 @@ bob_status bob_design_create(const char *path, const bob_design_options *o, bob_
         }
     }
     d->travel0 = NAN;
+    /* the leverage, travel and regressive constraints compare with the initial design's
+     * stroke: only when it assembles over the whole stroke with one sign of the ratio.
+     * Whether a design assembles over the stroke is checked whatever the initial design
+     * does: one that assembles only in part is infeasible (the initial design too). */
+    int sweepable = have_stroke && r.shock_q >= 0 && r.rear_hub >= 0;
     if (have_stroke && have_lever) {
         stroke_scan sc;
         if (scan_stroke(d, m, &r, &sc, err) == d->o.sweep_points && sc.lo > 0) {
@@ -666,14 +683,15 @@ bob_status bob_design_create(const char *path, const bob_design_options *o, bob_
     }
     err->msg[0] = 0;
     int use[C_COUNT] = {0};
-    use[C_STROKE] = use[C_LEVERAGE_MIN] = use[C_LEVERAGE_MAX] = have_stroke && have_lever;
+    use[C_STROKE] = sweepable;
+    use[C_LEVERAGE_MIN] = use[C_LEVERAGE_MAX] = have_stroke && have_lever;
     use[C_BRANCH] = d->nsigns > 0;
     use[C_WHEELBASE] = isfinite(d->wheelbase0);
     use[C_BB_HEIGHT] = isfinite(d->bb0);
     use[C_SHOCK_SAG] = use[C_SHOCK_MOTION] = have_stroke;
     use[C_MASS] = d->nmass > 0 && d->mass0 > 0;
-    use[C_TRAVEL] = use[C_STROKE] && d->travel0 > 0;
-    use[C_REGRESSIVE] = use[C_STROKE] && d->travel0 > 0 && !d->regressive0;
+    use[C_TRAVEL] = use[C_LEVERAGE_MIN] && d->travel0 > 0;
+    use[C_REGRESSIVE] = use[C_LEVERAGE_MIN] && d->travel0 > 0 && !d->regressive0;
     for (int c = 0; c < C_COUNT; c++) {
         d->con_used[c] = use[c];
         if (!use[c]) continue;

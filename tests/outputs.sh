@@ -14,7 +14,9 @@
 #   the circles' radii are in the ratio of the teeth (38 / 14 as pitch circles), the
 #   anti-squat line runs from the rear contact patch through the intersection of the
 #   chain line with the line from the rear axle to the instant centre; the SVG is
-#   well-formed and holds as many polylines as the script draws blocks.
+#   well-formed and holds as many polylines as the script draws blocks;
+# - optimize from a design whose stroke assembles only in part: the output names the
+#   reason, and every such row of the history is infeasible with the reason as its message.
 #   tests/outputs.sh BOBSIM
 set -u
 bobsim=$1
@@ -125,5 +127,28 @@ END {
 blocks=$(awk '/<< EOD/ { f = 1; started = 0; next } /^EOD/ { if (started) b++; f = 0 } f && NF == 0 { if (started) b++; started = 0; next } f { started = 1 } END { print b }' "$tmp/sp.gp")
 paths=$(grep -c '<path' "$tmp/sp.svg")
 [ "$paths" -ge "$blocks" ] && ok || bad "SVG: $paths paths for $blocks drawn blocks"
+
+# ---- optimize: a stroke that assembles only in part, in the output and the history ----
+# the pivot bike with its pivot at 80 mm and the stroke's compressed end at 66 mm: the
+# shock's shortest length there is |PE2| - |PE1| = 67.7 mm (tests/test_optimize.c), so
+# the start assembles at sag but not at the first of the 21 sweep lengths
+sed -e 's/pivot_height: {value: 0.12,/pivot_height: {value: 0.08,/' \
+    -e 's/shock_length_min: {value: 0.140,/shock_length_min: {value: 0.066,/' \
+    models/validation/pivot_bike.yaml > "$tmp/partial.yaml"
+"$bobsim" optimize "$tmp/partial.yaml" --vars pivot_height --revolutions 2 --max-evals 60 --quiet \
+  --out "$tmp/partial_opt.yaml" --history "$tmp/partial.csv" > "$tmp/partial.txt" \
+  && ok || bad "optimize from a partly assembling stroke"
+grep -q '^# the initial design: stroke_assembles: the linkage does not assemble at 1 of 21 shock lengths' \
+  "$tmp/partial.txt" && ok || bad "optimize does not say why the start is infeasible"
+grep -Eq '^stroke_assembles +0\.04762 +0 +ok$' "$tmp/partial.txt" && ok \
+  || bad "optimize's table: stroke_assembles 1/21 at the start, 0 at the optimum"
+# every history row: infeasible with the message exactly when stroke_assembles > 0
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+{ v = $col["stroke_assembles"]; msg = $0; sub(/^[^"]*"/, "", msg)
+  if (v > 0) { part++; if ($col["feasible"] != 0 || msg !~ /^stroke_assembles: the linkage does not assemble at [0-9]+ of 21 shock lengths/) { print "row " NR ": " $0; bad++ } }
+  else if (msg ~ /stroke_assembles/) { print "row " NR ": message without the violation"; bad++ }
+  if (NR == 2 && (v + 0 != 0.047619 || $col["pivot_height"] != 0.08)) { print "first row " $0; bad++ } }
+END { if (!part) { print "no partly assembling row"; bad++ } exit bad > 0 }' "$tmp/partial.csv" \
+  && ok || bad "optimize history: partly assembling designs infeasible, with the reason"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -29,7 +29,10 @@
  *  - on the purpose-built pivot bike, each design constraint is made active on purpose
  *    (the shock outside its stroke at either end, the swing arm 5 % lighter and heavier,
  *    the pivot higher and lower) and its value equals its definition computed here again
- *    (scale: 1 = violated by one tolerance; both sides of the two-sided ones).
+ *    (scale: 1 = violated by one tolerance; both sides of the two-sided ones);
+ *  - a stroke that assembles only in part is infeasible, and the optimizer does not return
+ *    it: the pivot bike with a stroke whose compressed end the linkage cannot reach at a
+ *    low pivot (the shortest length |PE2| - |PE1| in closed form), started there.
  *
  * What the expected values are: the quadratic problems' optima, the penalties and the
  * constraint values are analytic (closed form or the documented definition recomputed);
@@ -132,14 +135,23 @@ static void test_known_optimum(void)
               r.evals);
         CHECK(r.cache_hits > 0, "%s: the constraint call should hit the cache", name);
         /* NLopt itself ends on the constrained optimum, not only the engine's record of the
-         * best feasible design: with the constraint tolerance given to NLopt (1e-6) COBYLA's
-         * last evaluations lie at (0.2, 0.6); with a loose one it would end near the
-         * unconstrained (0.3, 0.7), which violates x + y <= 0.8 by 0.2; the same holds for
-         * AUGLAG, whose penalty stops growing once the violation is within the tolerance */
+         * best feasible design: COBYLA's and AUGLAG's last evaluations lie at (0.2, 0.6).
+         * The constraint tolerance handed to NLopt (the engine's cons_tol, 1e-6) does not
+         * decide that: given 0.3 or 1 instead, both end at the same point after the same
+         * evaluations (measured by breaking it; COBYLA's linear models and AUGLAG's
+         * multipliers steer onto the constraint either way). What it does decide is when
+         * AUGLAG stops: told the tolerance it stops on xtol after 278 evaluations; told 0 it
+         * cannot count its end point as feasible and runs on to an ftol stop after 1001
+         * (regression of NLopt's behaviour, libnlopt 2.7.1 of Debian, at commit 247b61e) */
         if (cases[i].algo == BOB_ALGO_COBYLA || cases[i].algo == BOB_ALGO_AUGLAG) {
             CHECK_NEAR(q.last[0], 0.2, cases[i].tol, "NLopt's last evaluation x");
             CHECK_NEAR(q.last[1], 0.6, cases[i].tol, "NLopt's last evaluation y");
         }
+        if (cases[i].algo == BOB_ALGO_AUGLAG)
+            CHECK(r.nlopt_code == NLOPT_XTOL_REACHED && r.evals < 500,
+                  "AUGLAG: %s after %d evaluations (the constraint tolerance given to NLopt "
+                  "lets it stop on xtol, ~278)",
+                  r.nlopt_text, r.evals);
         printf("known optimum, %-7s %5d evaluations: (%.5f, %.5f), %s\n", name, r.evals, r.x[0],
                r.x[1], r.nlopt_text);
     }
@@ -628,6 +640,132 @@ static void test_design_constraints_scaled(void)
     bob_design_free(d);
 }
 
+/* A stroke that assembles only in part. The pivot bike with its main pivot lowered to
+ * 80 mm and the stroke's compressed end at 66 mm: a single pivot's shock is shortest with
+ * its eyes in line with the pivot, |PE2| - |PE1|, where (frame-local, the model file's
+ * coordinates) P = (0, h), E1 = (-0.09, 0.22) on the swing arm, E2 = (0.08, 0.30) on the
+ * frame; at h = 80 mm that is 67.7 mm, so the linkage assembles at sag (170 mm) but not at
+ * full compression. The design is infeasible (1 of the 21 sweep lengths does not assemble:
+ * stroke_assembles = 1/21, its message naming the length) although its damper power is the
+ * lowest around; the optimizer must leave it for a pivot at or above h_c, where
+ * |PE2| - |PE1| = 66 mm (analytic, by bisection), and the design it returns must
+ * assemble over the whole stroke (checked here by a sweep of its own). */
+static double shortest_shock(double h)
+{
+    return hypot(0.08, 0.30 - h) - hypot(0.09, 0.22 - h); /* m */
+}
+
+static int assembles_over(const char *path, double h, double s_lo, double s_hi, int n)
+{
+    bob_override ov = {"pivot_height", h};
+    bob_model *m = test_load(path, -1, &ov, 1);
+    bob_bike_refs refs;
+    bob_bike_refs_find(m, &refs);
+    double sl[64], tr[64];
+    int ok[64];
+    for (int k = 0; k < n; k++)
+        sl[k] = s_lo + (s_hi - s_lo) * k / (n - 1);
+    bob_error err = {{0}};
+    int done = bob_bike_sweep(m, &refs, sl, n, tr, ok, NULL, NULL, &err);
+    bob_model_free(m);
+    return done;
+}
+
+static void test_partial_stroke(void)
+{
+    char path[600];
+    CHECK(test_scratch("partial_stroke.yaml", path, sizeof path), "no scratch directory");
+    FILE *in = fopen(PIVOT_BIKE, "r"), *out = fopen(path, "w");
+    CHECK(in && out, "cannot copy %s", PIVOT_BIKE);
+    if (!in || !out) {
+        if (in) fclose(in);
+        if (out) fclose(out);
+        return;
+    }
+    char line[512];
+    int edits = 0;
+    while (fgets(line, sizeof line, in)) {
+        char *v;
+        if ((v = strstr(line, "pivot_height: {value: 0.12,")))
+            memcpy(v + strlen("pivot_height: {value: "), "0.08", 4), edits++;
+        if ((v = strstr(line, "shock_length_min: {value: 0.140,")))
+            memcpy(v + strlen("shock_length_min: {value: "), "0.066", 5), edits++;
+        fputs(line, out);
+    }
+    fclose(in);
+    fclose(out);
+    CHECK(edits == 2, "%d of the 2 edits of %s made", edits, PIVOT_BIKE);
+    const double s_min = 0.066, s_max = 0.19, s_sag = 0.17; /* m */
+    double lo = 0.06, hi = 0.18; /* the pivot's bounds; shortest_shock falls with h */
+    for (int k = 0; k < 60; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (shortest_shock(mid) > s_min)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double h_c = 0.5 * (lo + hi);
+    CHECK(shortest_shock(0.08) > s_min && shortest_shock(0.08) < s_sag, "the design: %g m",
+          shortest_shock(0.08));
+    /* the geometry itself, without the design problem: at sag yes, fully compressed no */
+    CHECK(assembles_over(path, 0.08, s_sag, s_max, 5) == 5, "h = 80 mm should assemble at sag");
+    CHECK(assembles_over(path, 0.08, s_min, s_sag, 5) == 4,
+          "h = 80 mm should assemble everywhere but at full compression");
+
+    bob_design_options o = bob_default_design_options();
+    o.vars = "pivot_height";
+    o.dt = 5e-3;
+    o.revolutions = 2;
+    bob_design *d;
+    bob_error err = {{0}};
+    bob_status st = bob_design_create(path, &o, &d, &err);
+    CHECK(st == BOB_OK, "design: %s", err.msg);
+    if (st != BOB_OK) return;
+    const bob_opt_problem *p = bob_design_problem(d);
+    int c_str = con_of(p, "stroke_assembles");
+    /* the leverage and travel constraints compare with the initial design's stroke, which
+     * it does not have whole: left out (design.h); the stroke's own constraint is not */
+    for (int i = 0; i < p->ncons; i++)
+        CHECK(strncmp(p->con_names[i], "leverage", 8) != 0 &&
+                  strcmp(p->con_names[i], "wheel_travel") != 0,
+              "constraint %s kept", p->con_names[i]);
+    bob_opt_eval e0 = {0};
+    p->evaluate(p->ctx, p->x0, &e0);
+    CHECK(e0.status == BOB_OK, "the partial design is simulated: %s", e0.msg);
+    CHECK_NEAR(e0.cons[c_str], 1.0 / 21, 1e-15, "stroke_assembles at h = 80 mm (1 of 21)");
+    CHECK(!bob_opt_eval_feasible(p, &e0, 1e-6), "a partly assembling stroke passes as feasible");
+    CHECK(strstr(e0.msg, "stroke_assembles") && strstr(e0.msg, "1 of 21") &&
+              strstr(e0.msg, "from 0.066 to 0.066 m"),
+          "message: '%s'", e0.msg);
+
+    bob_opt_settings s = bob_default_opt_settings();
+    s.max_evals = 80;
+    bob_opt_result r;
+    st = bob_opt_run(p, &s, &r, &err);
+    CHECK(st == BOB_OK, "optimize: %s", err.msg);
+    CHECK(r.feasible, "no feasible design");
+    if (st == BOB_OK && r.feasible) {
+        double h = r.x[0];
+        printf("partial stroke: start h = 80 mm (%.4f W, stroke_assembles %.4f), optimum h = "
+               "%.3f mm (%.4f W), h_c = %.3f mm, %d evaluations (%d infeasible)\n",
+               r.initial.objective, r.initial.cons[c_str], 1e3 * h, r.best.objective, 1e3 * h_c,
+               r.evals, r.infeasible);
+        CHECK(r.best.cons[c_str] == 0, "the optimum's stroke_assembles %g", r.best.cons[c_str]);
+        CHECK(h >= h_c - 1e-6, "optimum pivot %.6f m below h_c %.6f m: cannot assemble", h, h_c);
+        CHECK(assembles_over(path, h, s_min, s_max, 21) == 21,
+              "the optimum does not assemble over the whole stroke");
+        /* the partial start is the better design by power: only the constraint keeps the
+         * optimizer from it, so it ends on it (the power grows with h above h_c here) */
+        CHECK(r.best.objective > r.initial.objective, "optimum %.4f W, start %.4f W",
+              r.best.objective, r.initial.objective);
+        CHECK(h < h_c + 0.005, "optimum %.1f mm above h_c: the constraint not active",
+              1e3 * (h - h_c));
+        CHECK(r.infeasible > 0, "no infeasible evaluation counted");
+    }
+    bob_design_free(d);
+    remove(path);
+}
+
 static void test_four_bar_optimum(void)
 {
     bob_design_options o = bob_default_design_options();
@@ -710,6 +848,7 @@ int main(int argc, char **argv)
     test_four_bar_geometry();
     test_design_constraint_named();
     test_design_constraints_scaled();
+    test_partial_stroke();
     if (!quick) test_four_bar_optimum();
     return test_finish("test_optimize");
 }

@@ -385,7 +385,10 @@ int bob_cmd_optimize(int argc, char **argv)
         printf("# %d more requests were for a design already simulated (NLopt asks for the\n"
                "# objective and the constraints of a design separately): answered from memory\n",
                r.cache_hits);
-    if (r.initial.status != BOB_OK) printf("# the initial design failed: %s\n", r.initial.msg);
+    if (r.initial.status != BOB_OK)
+        printf("# the initial design failed: %s\n", r.initial.msg);
+    else if (r.initial.msg[0]) /* feasible or not, what its evaluation said */
+        printf("# the initial design: %s\n", r.initial.msg);
     printf("%-20s %12s %12s  %s\n", "constraint (<= 0)", "initial", "optimum", "");
     for (int i = 0; i < p->ncons; i++)
         printf("%-20s %12.4g %12.4g  %s\n", p->con_names[i], r.initial.cons[i], r.best.cons[i],

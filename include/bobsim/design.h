@@ -5,7 +5,11 @@
  * last crank revolution (bob_simulate), and the constraints what a frame designer
  * insists on, each evaluated and reported by name:
  *   stroke_assembles  the linkage assembles at every shock length of the stroke
- *                     (kinematic sweep from the sag length to both ends of the stroke)
+ *                     (kinematic sweep from the sag length to both ends of the stroke):
+ *                     the share of the sweep's lengths that do not assemble, so a stroke
+ *                     that assembles only in part is infeasible (its message names the
+ *                     lengths); checked whenever the model has a shock and a stroke,
+ *                     whether or not the initial design assembles over all of it
  *   branch            the joints' orientations at sag are those of the initial design
  *                     (no flip to another assembly branch)
  *   leverage_min      the leverage ratio (wheel travel per shock travel) over the stroke
@@ -24,7 +28,10 @@
  *                     2 % of its lowest value between sweep positions), unless the
  *                     initial design's already does: a wheel rate that does not soften
  *                     as the wheel goes up
- * A constraint the model cannot have (no wheels, no chain, no stroke) is left out.
+ * A constraint the model cannot have (no wheels, no chain, no stroke) is left out; so are
+ * leverage_min / _max, wheel_travel and regressive_leverage when the initial design does
+ * not assemble over the whole stroke with one sign of the leverage ratio (they compare
+ * with its stroke).
  *
  * The bike's geometry (reference points, wheel travel, leverage ratio) is bike.h.
  */

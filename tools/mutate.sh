@@ -23,6 +23,11 @@
 #                    input-robustness tests 'hostile|install' in a long campaign
 #   --catalogue FILE another catalogue in the same format (default tools/mutants.txt;
 #                    tools/mutants_blind.txt is the blind set, written from the code alone)
+#   --no-first       ignore tools/mutate_first.txt (run each mutant's suite in CTest's order)
+# Order of a mutant's run: the tests that tools/mutate_first.txt names for the mutated file
+# run first; only if they all pass does the rest of the suite run. The verdict is the
+# whole suite's either way (a survivor has passed every test); the order only saves the
+# wait behind the longest tests, which CTest starts first.
 # Environment: BOB_MUTATE_DIR overrides build-mutate/ (the scratch copy and its build);
 # BOB_MUTATE_CATALOGUE is the default of --catalogue.
 #
@@ -37,6 +42,7 @@ set -uo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 catalogue=${BOB_MUTATE_CATALOGUE:-$top/tools/mutants.txt}
 work=${BOB_MUTATE_DIR:-$top/build-mutate}
+first_map=$top/tools/mutate_first.txt
 exclude="" mode=all only="" match="" timeout=60 csv="" stop=1 strict=0
 while [ $# -gt 0 ]; do
   case $1 in
@@ -51,6 +57,7 @@ while [ $# -gt 0 ]; do
     --strict) strict=1 ;;
     --exclude) exclude=${2:?--exclude needs a regular expression}; shift ;;
     --catalogue) catalogue=${2:?--catalogue needs a file}; shift ;;
+    --no-first) first_map="" ;;
     -h|--help) sed -n '2,/^set -uo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "mutate.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -142,6 +149,16 @@ excl=()
   { echo "mutate.sh: the unmutated suite fails, see $logs/baseline-test.log" >&2; exit 2; }
 
 # ---- the mutants ------------------------------------------------------------------------
+# first_tests FILE: the CTest regex of the tests to run first for a mutant of FILE
+first_tests() {
+  [ -n "$first_map" ] && [ -f "$first_map" ] || return 0
+  local glob regex
+  while IFS='|' read -r glob regex; do
+    case $glob in ''|'#'*) continue ;; esac
+    # shellcheck disable=SC2254
+    case $1 in $glob) printf '%s' "$regex"; return 0 ;; esac
+  done <"$first_map"
+}
 printf '%-22s %-9s %5s  %-30s %s\n' mutant result secs "killed by" description
 echo "id,file,result,seconds,killed_by,description" >"$csv.tmp"
 killed=0 survived=0 broken=0 bad=0 survivors=""
@@ -162,9 +179,21 @@ for i in "${selected[@]}"; do
       if ! build "$logs/$id.build"; then
         result=BUILD-FAILED
       else
-        args=(-j2 --timeout "$timeout" "${excl[@]}")
+        first=$(first_tests "$file")
+        args=(-j2 --timeout "$timeout")
         [ $stop = 1 ] && args+=(--stop-on-failure)
-        (cd "$bld" && ctest "${args[@]}" >"$logs/$id.test" 2>&1)
+        if [ -n "$first" ]; then
+          # the targeted tests, then (if they all pass) the rest of the suite
+          (cd "$bld" && ctest "${args[@]}" -R "$first" ${exclude:+-E "$exclude"} >"$logs/$id.test" 2>&1)
+          if grep -q '100% tests passed' "$logs/$id.test"; then
+            rest="($first)${exclude:+|($exclude)}"
+            (cd "$bld" && ctest "${args[@]}" -E "$rest" >"$logs/$id.rest" 2>&1)
+            cat "$logs/$id.rest" >>"$logs/$id.test"
+            grep -q '100% tests passed' "$logs/$id.rest" || sed -i 's/100% tests passed/(targeted tests passed)/' "$logs/$id.test"
+          fi
+        else
+          (cd "$bld" && ctest "${args[@]}" "${excl[@]}" >"$logs/$id.test" 2>&1)
+        fi
         by=$(sed -n 's/^ *[0-9]*\/[0-9]* Test *#[0-9]*: \([^ ]*\) .*\*\*\*\(Failed\|Timeout\|Exception\).*/\1/p; s/^ *[0-9]*\/[0-9]* Test *#[0-9]*: \([^ ]*\) .*\*\*\*Not Run.*/\1/p' "$logs/$id.test" | sort -u | tr '\n' ' ' | sed 's/ $//')
         grep -q '\*\*\*Timeout' "$logs/$id.test" && by="$by (timeout)"
         if grep -q '100% tests passed' "$logs/$id.test"; then result=survived; by=""; else result=killed; fi

@@ -151,6 +151,16 @@ bob_test(test_features)
 add_test(NAME outputs COMMAND bash ${PROJECT_SOURCE_DIR}/tests/outputs.sh $<TARGET_FILE:bobsim_cli>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# draw's SVG parsed as SVG (xml.etree): its own transform from metres worked out from its
+# axes, the joints, bodies, wheels, shock, chain run, instant centre and anti-squat line
+# against the states, the kinematics and the model (Debian's python3 with python3-yaml).
+find_program(BOB_PYTHON3 python3 HINTS /usr/bin)
+if(NOT BOB_PYTHON3)
+  set(BOB_PYTHON3 python3)
+endif()
+add_test(NAME draw_svg COMMAND ${BOB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/draw_svg.py
+         $<TARGET_FILE:bobsim_cli> WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # The ensemble driver in one process: explore on a toy problem with a known Pareto front,
 # uq of a linear model against its analytic mean and variance, checkpoint and resume.
 bob_test(test_ensemble)

@@ -9,7 +9,7 @@ packages=(build-essential cmake pkg-config libode-dev libnlopt-dev liblapacke-de
           libfyaml-dev libsuitesparse-dev gnuplot-nox libxml2-utils libmujoco-dev
           libgl-dev libopengl-dev libgsl-dev libopenmpi-dev openmpi-bin
           python3-dev python3-numpy python3-cffi python3-pytest python3-setuptools
-          python3-wheel python3-pip python3-matplotlib)
+          python3-wheel python3-pip python3-matplotlib python3-yaml)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

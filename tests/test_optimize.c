@@ -141,7 +141,7 @@ static void test_known_optimum(void)
          * evaluations (measured by breaking it; COBYLA's linear models and AUGLAG's
          * multipliers steer onto the constraint either way). What it does decide is when
          * AUGLAG stops: told the tolerance it stops on xtol after 278 evaluations; told 0 it
-         * cannot count its end point as feasible and runs on to an ftol stop after 1001
+         * runs on to an ftol stop after 1001, at the same point
          * (regression of NLopt's behaviour, libnlopt 2.7.1 of Debian, at commit 247b61e) */
         if (cases[i].algo == BOB_ALGO_COBYLA || cases[i].algo == BOB_ALGO_AUGLAG) {
             CHECK_NEAR(q.last[0], 0.2, cases[i].tol, "NLopt's last evaluation x");

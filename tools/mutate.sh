@@ -24,10 +24,14 @@
 #   --catalogue FILE another catalogue in the same format (default tools/mutants.txt;
 #                    tools/mutants_blind.txt is the blind set, written from the code alone)
 #   --no-first       ignore tools/mutate_first.txt (run each mutant's suite in CTest's order)
+#   --no-baseline    do not run the unmutated suite first (only to go on with a campaign
+#                    whose baseline passed on the same tree, e.g. with --only the mutants
+#                    an interrupted run did not reach; the build is still checked)
 # Order of a mutant's run: the tests that tools/mutate_first.txt names for the mutated file
 # run first; only if they all pass does the rest of the suite run. The verdict is the
 # whole suite's either way (a survivor has passed every test); the order only saves the
-# wait behind the longest tests, which CTest starts first.
+# wait behind the longest tests, which CTest starts first. Before the targeted tests only
+# their own programs (and bobsim) are rebuilt; everything is rebuilt before the rest.
 # Environment: BOB_MUTATE_DIR overrides build-mutate/ (the scratch copy and its build);
 # BOB_MUTATE_CATALOGUE is the default of --catalogue.
 #
@@ -43,7 +47,7 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 catalogue=${BOB_MUTATE_CATALOGUE:-$top/tools/mutants.txt}
 work=${BOB_MUTATE_DIR:-$top/build-mutate}
 first_map=$top/tools/mutate_first.txt
-exclude="" mode=all only="" match="" timeout=60 csv="" stop=1 strict=0
+baseline=1 exclude="" mode=all only="" match="" timeout=60 csv="" stop=1 strict=0
 while [ $# -gt 0 ]; do
   case $1 in
     --all) mode=all ;;
@@ -58,6 +62,7 @@ while [ $# -gt 0 ]; do
     --exclude) exclude=${2:?--exclude needs a regular expression}; shift ;;
     --catalogue) catalogue=${2:?--catalogue needs a file}; shift ;;
     --no-first) first_map="" ;;
+    --no-baseline) baseline=0 ;;
     -h|--help) sed -n '2,/^set -uo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "mutate.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -132,7 +137,7 @@ restore() {
 trap 'restore' EXIT
 trap 'restore; exit 130' INT TERM
 
-build() { cmake --build "$bld" -j2 >"$1" 2>&1; }
+build() { cmake --build "$bld" -j2 "${@:2}" >"$1" 2>&1; }
 if [ ! -f "$bld/CMakeCache.txt" ]; then
   cmake -S "$src" -B "$bld" -DCMAKE_BUILD_TYPE=Release >"$logs/configure.log" 2>&1 ||
     { echo "mutate.sh: configure failed, see $logs/configure.log" >&2; exit 2; }
@@ -144,9 +149,11 @@ excl=()
 # (the unmutated suite may rerun a failed test once: a baseline is only the reference for the
 # mutants, and one intermittent failure of tests/robust.sh, whose scratch directory vanished
 # mid-run, has been seen and not yet explained; a mutant's run gets no rerun)
-(cd "$bld" && ctest -j2 --timeout "$timeout" --repeat until-pass:2 "${excl[@]}" \
-   >"$logs/baseline-test.log" 2>&1) ||
-  { echo "mutate.sh: the unmutated suite fails, see $logs/baseline-test.log" >&2; exit 2; }
+if [ $baseline = 1 ]; then
+  (cd "$bld" && ctest -j2 --timeout "$timeout" --repeat until-pass:2 "${excl[@]}" \
+     >"$logs/baseline-test.log" 2>&1) ||
+    { echo "mutate.sh: the unmutated suite fails, see $logs/baseline-test.log" >&2; exit 2; }
+fi
 
 # ---- the mutants ------------------------------------------------------------------------
 # first_tests FILE: the CTest regex of the tests to run first for a mutant of FILE
@@ -176,16 +183,23 @@ for i in "${selected[@]}"; do
       current=$file
       cp "$work/mutated" "$src/$file"
       diff "$pristine" "$src/$file" >"$logs/$id.diff"
-      if ! build "$logs/$id.build"; then
+      first=$(first_tests "$file")
+      # the targeted tests' own programs (test_NAME) and bobsim first, the rest after
+      targets=(--target bobsim_cli)
+      for t in $(printf '%s' "$first" | tr -d '^()$' | tr '|' ' '); do
+        [[ $t == test_* ]] && targets+=("$t")
+      done
+      [ -n "$first" ] || targets=()
+      if ! build "$logs/$id.build" "${targets[@]}"; then
         result=BUILD-FAILED
       else
-        first=$(first_tests "$file")
         args=(-j2 --timeout "$timeout")
         [ $stop = 1 ] && args+=(--stop-on-failure)
         if [ -n "$first" ]; then
           # the targeted tests, then (if they all pass) the rest of the suite
           (cd "$bld" && ctest "${args[@]}" -R "$first" ${exclude:+-E "$exclude"} >"$logs/$id.test" 2>&1)
           if grep -q '100% tests passed' "$logs/$id.test"; then
+            build "$logs/$id.build-rest" || echo "the whole tree does not build" >>"$logs/$id.test"
             rest="($first)${exclude:+|($exclude)}"
             (cd "$bld" && ctest "${args[@]}" -E "$rest" >"$logs/$id.rest" 2>&1)
             cat "$logs/$id.rest" >>"$logs/$id.test"

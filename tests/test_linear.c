@@ -19,7 +19,9 @@
  *   lengthens), and its response to the torque's second harmonic, `bobsim modes --frf` end
  *   to end through the CSV at seven cadences on both sides of the resonance: forcing
  *   frequency 2 x cadence, amplitude (1 / R) / |k - m W^2 + i c W|, phase lag
- *   atan2(c W, k - m W^2) in forcing degrees, and half that in crank degrees;
+ *   atan2(c W, k - m W^2) in forcing degrees, and half that in crank degrees; undamped,
+ *   the lag exactly 0 below the resonance and 180 forcing degrees above it (the response
+ *   real and negative) at 61 cadences;
  * - a torque without a harmonic prints n/a, not NaN; a model without a shock prints no
  *   shock columns; the bike's shock PE share is in [0, 1].
  */
@@ -298,6 +300,30 @@ static void static_and_frf(const char *bobsim)
     }
     CHECK(ok && !nan && na >= 7, "harmonic 0: exit 0 %d, NaN printed %d, n/a lines %d", ok, nan,
           na);
+
+    /* undamped: the response 1 / (R (k - m W^2)) is real, so the lag is exactly 0 below
+     * the resonance and 180 deg (half a forcing cycle, 90 crank deg) above it, where the
+     * response's imaginary part is a signed zero and the lag must still come out as 180 */
+    snprintf(cmd, sizeof cmd,
+             "sed 's/damping: 30,/damping: 0,/' tests/models/driven_oscillator_h2.yaml > "
+             "%s/u.yaml && '%s' modes %s/u.yaml --frf 30:150:61 --csv %s/u.csv >/dev/null && "
+             "tail -n +2 %s/u.csv",
+             dir, bobsim, dir, dir, dir);
+    int urows = 0, above = 0;
+    if ((f = popen(cmd, "r"))) {
+        double rpm, hz, amp, lag, crank;
+        const double meff = 4.0 + 0.05 / 0.09, k = 2000;
+        while (fscanf(f, "%lf,%lf,%lf,%lf,%lf", &rpm, &hz, &amp, &lag, &crank) == 5) {
+            double W = 2 * rpm * 2 * M_PI / 60, want = k - meff * W * W > 0 ? 0.0 : 180.0;
+            above += want > 0;
+            CHECK(fabs(lag - want) < 1e-6 && fabs(crank - want / 2) < 1e-6,
+                  "undamped at %g rpm: lag %g forcing deg, %g crank deg (want %g, %g)", rpm, lag,
+                  crank, want, want / 2);
+            urows++;
+        }
+        CHECK(pclose(f) == 0, "bobsim modes --frf on the undamped oscillator failed");
+    }
+    CHECK(urows == 61 && above > 20, "undamped: %d rows, %d above the resonance", urows, above);
 
     /* no shock: no shock columns; the bike's PE share in [0, 1] */
     snprintf(cmd, sizeof cmd,

@@ -156,6 +156,18 @@ if [ $baseline = 1 ]; then
 fi
 
 # ---- the mutants ------------------------------------------------------------------------
+# suite LOG CTEST-ARGS...: one CTest run of the mutant into LOG; a run that ends without
+# CTest's summary line (CTest itself stopped: seen once, cause not found) is run once
+# more; status 1 when the second run has no summary either
+suite() {
+  local log=$1
+  shift
+  (cd "$bld" && ctest "${args[@]}" "$@" >"$log" 2>&1)
+  grep -Eq '^[0-9]+% tests passed|^No tests were found' "$log" && return 0
+  mv "$log" "$log.cut"
+  (cd "$bld" && ctest "${args[@]}" "$@" >"$log" 2>&1)
+  grep -Eq '^[0-9]+% tests passed|^No tests were found' "$log"
+}
 # first_tests FILE: the CTest regex of the tests to run first for a mutant of FILE
 first_tests() {
   [ -n "$first_map" ] && [ -f "$first_map" ] || return 0
@@ -168,7 +180,7 @@ first_tests() {
 }
 printf '%-22s %-9s %5s  %-30s %s\n' mutant result secs "killed by" description
 echo "id,file,result,seconds,killed_by,description" >"$csv.tmp"
-killed=0 survived=0 broken=0 bad=0 survivors=""
+killed=0 survived=0 broken=0 bad=0 incompletes=0 survivors=""
 for i in "${selected[@]}"; do
   id=${ids[$i]} file=${files[$i]} desc=${descs[$i]} rule=${rules[$i]}
   m0=$(date +%s)
@@ -195,22 +207,26 @@ for i in "${selected[@]}"; do
       else
         args=(-j2 --timeout "$timeout")
         [ $stop = 1 ] && args+=(--stop-on-failure)
+        incomplete=0
         if [ -n "$first" ]; then
           # the targeted tests, then (if they all pass) the rest of the suite
-          (cd "$bld" && ctest "${args[@]}" -R "$first" ${exclude:+-E "$exclude"} >"$logs/$id.test" 2>&1)
-          if grep -q '100% tests passed' "$logs/$id.test"; then
+          suite "$logs/$id.test" -R "$first" ${exclude:+-E "$exclude"} || incomplete=1
+          if [ $incomplete = 0 ] && grep -q '100% tests passed' "$logs/$id.test"; then
             build "$logs/$id.build-rest" || echo "the whole tree does not build" >>"$logs/$id.test"
             rest="($first)${exclude:+|($exclude)}"
-            (cd "$bld" && ctest "${args[@]}" -E "$rest" >"$logs/$id.rest" 2>&1)
+            suite "$logs/$id.rest" -E "$rest" || incomplete=1
             cat "$logs/$id.rest" >>"$logs/$id.test"
             grep -q '100% tests passed' "$logs/$id.rest" || sed -i 's/100% tests passed/(targeted tests passed)/' "$logs/$id.test"
           fi
         else
-          (cd "$bld" && ctest "${args[@]}" "${excl[@]}" >"$logs/$id.test" 2>&1)
+          suite "$logs/$id.test" "${excl[@]}" || incomplete=1
         fi
         by=$(sed -n 's/^ *[0-9]*\/[0-9]* Test *#[0-9]*: \([^ ]*\) .*\*\*\*\(Failed\|Timeout\|Exception\).*/\1/p; s/^ *[0-9]*\/[0-9]* Test *#[0-9]*: \([^ ]*\) .*\*\*\*Not Run.*/\1/p' "$logs/$id.test" | sort -u | tr '\n' ' ' | sed 's/ $//')
         grep -q '\*\*\*Timeout' "$logs/$id.test" && by="$by (timeout)"
         if grep -q '100% tests passed' "$logs/$id.test"; then result=survived; by=""; else result=killed; fi
+        # a CTest run that ended without its summary twice (CTest itself stopped) is no
+        # verdict, unless a test had already failed
+        [ $incomplete = 1 ] && [ -z "$by" ] && result=INCOMPLETE by="CTest ended without a summary"
       fi
       restore
     fi
@@ -220,6 +236,7 @@ for i in "${selected[@]}"; do
     killed) killed=$((killed + 1)) ;;
     survived) survived=$((survived + 1)); survivors="$survivors $id" ;;
     BUILD-FAILED) broken=$((broken + 1)) ;;
+    INCOMPLETE) incompletes=$((incompletes + 1)) ;;
     *) bad=$((bad + 1)) ;;
   esac
   printf '%-22s %-9s %5d  %-30s %s\n' "$id" "$result" "$secs" "${by:--}" "$desc"
@@ -230,9 +247,9 @@ mv "$csv.tmp" "$csv"
 build "$logs/final-build.log" || true
 total=$((killed + survived))
 score=$(awk -v k=$killed -v t=$total 'BEGIN { printf "%.1f", t ? 100 * k / t : 0 }')
-echo "mutants: ${#selected[@]} run, $killed killed, $survived survived, $broken did not build, $bad not applied; score $score % of those that built ($(($(date +%s) - t0)) s)"
+echo "mutants: ${#selected[@]} run, $killed killed, $survived survived, $broken did not build, $bad not applied, $incompletes without a verdict; score $score % of those that built ($(($(date +%s) - t0)) s)"
 [ -n "$survivors" ] && echo "survivors:$survivors"
 echo "CSV: $csv"
-[ $bad -eq 0 ] || exit 2
+[ $bad -eq 0 ] && [ $incompletes -eq 0 ] || exit 2
 if [ $strict = 1 ] && { [ $survived -gt 0 ] || [ $broken -gt 0 ]; }; then exit 1; fi
 exit 0

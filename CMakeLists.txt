@@ -92,6 +92,42 @@ if(BOB_MUJOCO_ABSENT)
   message(STATUS "bobsim engines: mujoco is left out and its tests skip: ${BOB_MUJOCO_ABSENT}")
 endif()
 
+# LAPACK in the programs. Debian's shared liblapack.so.3 is linked with BIND_NOW and pulls
+# libblas, libgfortran and libquadmath: the dynamic loader resolves several thousand of
+# their symbols before main, about 3.4 M instructions of every bobsim process (an empty
+# program linked with -llapacke, under callgrind; docs/performance.md, "Startup"). The
+# programs built here (tools, tests) link the static archives of the same Debian packages
+# instead (liblapacke-dev, liblapack-dev, libblas-dev; libgfortran.a comes with the
+# gfortran that libopenmpi-dev installs): the linker keeps the few routines bobsim calls
+# (dgelsd, dgeev, dgesv, ...), resolved at link time. The shared libbobsim keeps the shared
+# LAPACK. Without the archives (or with -DBOB_STATIC_LAPACK=OFF) the programs link it
+# dynamically as before.
+option(BOB_STATIC_LAPACK "Link LAPACK statically into the programs when its archives are found" ON)
+set(BOB_PROGRAM_LAPACK PkgConfig::LAPACKE)
+if(BOB_STATIC_LAPACK AND NOT BOB_SANITIZE)
+  find_library(BOB_LAPACKE_ARCHIVE NAMES liblapacke.a)
+  find_library(BOB_LAPACK_ARCHIVE NAMES liblapack.a)
+  find_library(BOB_BLAS_ARCHIVE NAMES libblas.a)
+  set(_bob_fortran_archives)
+  foreach(_a libgfortran.a libquadmath.a)
+    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=${_a}
+                    OUTPUT_VARIABLE _p OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(IS_ABSOLUTE "${_p}" AND EXISTS "${_p}")
+      list(APPEND _bob_fortran_archives "${_p}")
+    endif()
+  endforeach()
+  list(LENGTH _bob_fortran_archives _bob_nfortran)
+  if(BOB_LAPACKE_ARCHIVE AND BOB_LAPACK_ARCHIVE AND BOB_BLAS_ARCHIVE AND _bob_nfortran EQUAL 2)
+    set(BOB_PROGRAM_LAPACK ${BOB_LAPACKE_ARCHIVE} ${BOB_LAPACK_ARCHIVE} ${BOB_BLAS_ARCHIVE}
+                           ${_bob_fortran_archives})
+    message(STATUS "LAPACK: static in the programs (${BOB_LAPACK_ARCHIVE})")
+  else()
+    message(STATUS "LAPACK: shared in the programs (static archives not found)")
+  endif()
+endif()
+# Every program and library records only the shared libraries it calls.
+add_link_options(LINKER:--as-needed)
+
 include(GNUInstallDirs)
 
 # The library: the sources of sim/ (the model, the solvers and backends, the bike's
@@ -135,7 +171,7 @@ endforeach()
 target_link_libraries(bobsim PRIVATE PkgConfig::FYAML PkgConfig::LAPACKE ${KLU_LIBRARY}
                                      PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
                                      GSL::gsl ${BOB_MPI_LIB} m)
-target_link_libraries(bobsim_static PUBLIC PkgConfig::FYAML PkgConfig::LAPACKE ${KLU_LIBRARY}
+target_link_libraries(bobsim_static PUBLIC PkgConfig::FYAML ${BOB_PROGRAM_LAPACK} ${KLU_LIBRARY}
                                            PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
                                            GSL::gsl ${BOB_MPI_LIB} m)
 # the names the tools and tests link (the static library, its internal headers too)

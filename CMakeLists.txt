@@ -130,6 +130,23 @@ add_link_options(LINKER:--as-needed)
 
 include(GNUInstallDirs)
 
+# The ODE and MuJoCo backends as modules loaded on first use (sim/engine_module.h): the
+# library and the programs do not link either engine, so that a process that uses one
+# engine only does not map and relocate the others' libraries at its start. The modules
+# are installed in LIBDIR/bobsim and, in the build tree, built into the same place below
+# the build directory. OFF: both engines linked into the library, as before (the sanitizer
+# build does so).
+option(BOB_ENGINE_MODULES "Build the ODE and MuJoCo backends as modules loaded on first use" ON)
+if(BOB_SANITIZE)
+  set(BOB_ENGINE_MODULES OFF)
+endif()
+set(BOB_MODULE_DIR_REL ${CMAKE_INSTALL_LIBDIR}/bobsim)
+set(BOB_ENGINE_LIBS PkgConfig::ODE ${BOB_MUJOCO_LIB})
+if(BOB_ENGINE_MODULES)
+  set(BOB_ENGINE_LIBS)
+  message(STATUS "bobsim engines: ODE and MuJoCo (when built) as modules in ${BOB_MODULE_DIR_REL}")
+endif()
+
 # The library: the sources of sim/ (the model, the solvers and backends, the bike's
 # geometry) and optim/ (NLopt), compiled once and linked as a shared library with a
 # version and soname and as a static one. Its public headers are include/bobsim/
@@ -141,7 +158,7 @@ target_include_directories(bobsim_obj
          $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${PROJECT_SOURCE_DIR}/sim ${KLU_INCLUDE_DIR})
 target_link_libraries(bobsim_obj PUBLIC PkgConfig::FYAML PkgConfig::LAPACKE ${KLU_LIBRARY}
-                                        PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
+                                        ${BOB_ENGINE_LIBS} NLopt::nlopt
                                         GSL::gsl ${BOB_MPI_LIB} m)
 if(MPI_C_FOUND)
   target_compile_definitions(bobsim_obj PRIVATE BOB_HAVE_MPI=1)
@@ -152,6 +169,13 @@ endif()
 # what bob_version and bob_mujoco_absent_reason report
 target_compile_definitions(bobsim_obj PRIVATE BOB_VERSION_TEXT="${PROJECT_VERSION}"
                                               BOB_MUJOCO_ABSENT_TEXT="${BOB_MUJOCO_ABSENT}")
+if(BOB_ENGINE_MODULES)
+  file(RELATIVE_PATH _bob_from_bindir "/p/${CMAKE_INSTALL_BINDIR}" "/p/${BOB_MODULE_DIR_REL}")
+  target_compile_definitions(bobsim_obj PRIVATE BOB_ENGINE_MODULES=1
+    BOB_MODULE_FROM_BINDIR="${_bob_from_bindir}" BOB_MODULE_FROM_LIBDIR="bobsim"
+    BOB_MODULE_FROM_BUILDROOT="${BOB_MODULE_DIR_REL}"
+    BOB_MODULE_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/bobsim")
+endif()
 add_subdirectory(sim)
 add_subdirectory(optim)
 add_subdirectory(bike)
@@ -169,11 +193,58 @@ foreach(lib bobsim bobsim_static)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
 target_link_libraries(bobsim PRIVATE PkgConfig::FYAML PkgConfig::LAPACKE ${KLU_LIBRARY}
-                                     PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
+                                     ${BOB_ENGINE_LIBS} NLopt::nlopt
                                      GSL::gsl ${BOB_MPI_LIB} m)
 target_link_libraries(bobsim_static PUBLIC PkgConfig::FYAML ${BOB_PROGRAM_LAPACK} ${KLU_LIBRARY}
-                                           PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
+                                           ${BOB_ENGINE_LIBS} NLopt::nlopt
                                            GSL::gsl ${BOB_MPI_LIB} m)
+if(BOB_ENGINE_MODULES)
+  # A module calls back into the library (the model, the force elements, the messages): a
+  # program linked with the static library exports the library's names for it.
+  # The whole archive, so that what only a module calls (bob_backend_inertia, ...) is there.
+  file(WRITE ${PROJECT_BINARY_DIR}/bobsim_exports.list "{ bob_*; };\n")
+  target_link_options(bobsim_static INTERFACE
+    "LINKER:--dynamic-list=${PROJECT_BINARY_DIR}/bobsim_exports.list"
+    "LINKER:--whole-archive" "$<TARGET_FILE:bobsim_static>" "LINKER:--no-whole-archive")
+  # the modules: the backend's source, the entry (sim/engine_entry.c), the engine
+  set(_bob_modules ode)
+  if(mujoco_FOUND)
+    list(APPEND _bob_modules mujoco)
+  endif()
+  foreach(_e IN LISTS _bob_modules)
+    add_library(bobsim_${_e} MODULE sim/${_e}_backend.c sim/engine_entry.c)
+    string(TOUPPER ${_e} _E)
+    file(WRITE ${PROJECT_BINARY_DIR}/bobsim_${_e}.map
+         "{ global: bob_engine_entry_${_e}; local: *; };\n")
+    set_target_properties(bobsim_${_e} PROPERTIES PREFIX "" OUTPUT_NAME bobsim-${_e}
+      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${BOB_MODULE_DIR_REL}
+      LINK_DEPENDS ${PROJECT_BINARY_DIR}/bobsim_${_e}.map)
+    target_include_directories(bobsim_${_e} PRIVATE ${PROJECT_SOURCE_DIR}/include/bobsim
+                               ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/sim)
+    target_compile_definitions(bobsim_${_e} PRIVATE BOB_MODULE_${_E}=1
+                               BOB_VERSION_TEXT="${PROJECT_VERSION}")
+    target_link_options(bobsim_${_e} PRIVATE
+      "LINKER:--version-script=${PROJECT_BINARY_DIR}/bobsim_${_e}.map")
+    install(TARGETS bobsim_${_e} LIBRARY DESTINATION ${BOB_MODULE_DIR_REL})
+  endforeach()
+  target_link_libraries(bobsim_ode PRIVATE PkgConfig::ODE m)
+  if(mujoco_FOUND)
+    target_compile_definitions(bobsim_mujoco PRIVATE BOB_HAVE_MUJOCO=1)
+    target_link_libraries(bobsim_mujoco PRIVATE mujoco::mujoco m)
+  endif()
+  # the library and the programs need their modules built beside them
+  add_dependencies(bobsim bobsim_ode)
+  add_dependencies(bobsim_static bobsim_ode)
+  if(mujoco_FOUND)
+    add_dependencies(bobsim bobsim_mujoco)
+    add_dependencies(bobsim_static bobsim_mujoco)
+  endif()
+  set(BOB_PC_ENGINE_REQUIRES)
+  set(BOB_PC_ENGINE_LIBS -rdynamic)
+else()
+  set(BOB_PC_ENGINE_REQUIRES ode)
+  set(BOB_PC_ENGINE_LIBS ${BOB_MUJOCO_PC_LIBS})
+endif()
 # the names the tools and tests link (the static library, its internal headers too)
 add_library(bobsim_core INTERFACE)
 target_link_libraries(bobsim_core INTERFACE bobsim_static)

@@ -20,9 +20,16 @@ target_sources(bobsim_obj PRIVATE
   measure.c
   run.c
   backend_check.c
-  ode_backend.c
-  mujoco_backend.c
+  engine_module.c
   compare.c
   benchmark.c
   modes.c
 )
+# The engines: linked in, or each a module of its own (engine_module.h; the targets are
+# made at the top level).
+if(NOT BOB_ENGINE_MODULES)
+  target_sources(bobsim_obj PRIVATE ode_backend.c mujoco_backend.c)
+elseif(NOT mujoco_FOUND)
+  # without MuJoCo its backend is only text (the MJCF) and a refusal: in the library
+  target_sources(bobsim_obj PRIVATE mujoco_backend.c)
+endif()

@@ -52,5 +52,32 @@ grep -q "every run on ode failed" "$tmp/err" && ok || bad "compare: stderr does 
 # one failed step among good ones is a row, not a failed comparison
 "$bobsim" compare $m --backends natural,ode --dt 0.09,0.005 > /dev/null 2>&1; st=$?
 [ $st -eq 0 ] && ok || bad "compare with one failed ODE step: exit $st, wanted 0"
+# The ODE and MuJoCo engines are modules loaded on first use (sim/engine_module.h), when
+# this bobsim is built so (the ODE module is then beside the program).
+if "$bobsim" simulate $m --backend ode --revolutions 1 > /dev/null 2>&1 &&
+   LD_DEBUG=files "$bobsim" simulate $m --backend ode --revolutions 1 2>&1 >/dev/null |
+     grep -q 'file=.*bobsim-ode\.so'; then
+  echo "ode is a module: checking that it loads only when used"
+  # a command that runs the natural solver maps neither engine's library
+  LD_DEBUG=files "$bobsim" info $m > /dev/null 2> "$tmp/ld"
+  grep -qE 'file=[^ ]*lib(ode|mujoco)\.so' "$tmp/ld" && bad "info loads an engine: $(grep -oE 'file=[^ ]*lib(ode|mujoco)[^ ]*' "$tmp/ld" | head -2)" || ok
+  LD_DEBUG=files "$bobsim" simulate $m --revolutions 1 > /dev/null 2> "$tmp/ld"
+  grep -qE 'file=[^ ]*lib(ode|mujoco)\.so' "$tmp/ld" && bad "simulate (natural) loads an engine" || ok
+  # no module where it is looked for: exit 2 naming the module, nothing printed; the
+  # natural solver runs as before
+  mkdir "$tmp/none"
+  BOBSIM_MODULE_DIR=$tmp/none "$bobsim" simulate $m --backend ode > "$tmp/out" 2> "$tmp/err"; st=$?
+  [ $st -eq 2 ] && ok || bad "ode module absent: exit $st, wanted 2"
+  grep -q "bobsim-ode.so cannot be loaded: not found in $tmp/none" "$tmp/err" && ok ||
+    bad "ode module absent: the message does not say so: $(head -2 "$tmp/err")"
+  [ ! -s "$tmp/out" ] && ok || bad "ode module absent: printed output before refusing"
+  BOBSIM_MODULE_DIR=$tmp/none "$bobsim" simulate $m --revolutions 1 > /dev/null 2>&1 && ok ||
+    bad "natural simulate needs a module"
+  # a file of that name that is not a module of this bobsim is refused, not called
+  printf 'not a shared object\n' > "$tmp/none/bobsim-ode.so"
+  BOBSIM_MODULE_DIR=$tmp/none "$bobsim" compare $m --backends natural,ode > "$tmp/out" 2> "$tmp/err"; st=$?
+  [ $st -eq 2 ] && grep -q "bobsim-ode.so cannot be loaded: $tmp/none/bobsim-ode.so" "$tmp/err" && ok ||
+    bad "a broken ode module: exit $st: $(head -2 "$tmp/err")"
+fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

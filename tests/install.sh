@@ -36,6 +36,18 @@ hdr=$(awk '/#define BOBSIM_VERSION_(MAJOR|MINOR|PATCH)/ { v = v (v == "" ? "" : 
 [ "$hdr" = "$version" ] && ok || bad "bobsim.h's BOBSIM_VERSION_* give $hdr, CMakeLists.txt $version"
 out=$(cd "$tmp" && "$tmp/prefix/bin/bobsim" benchmark A01 --backend natural --dt 0.01 2>&1)
 [ $? -eq 0 ] && grep -q '^natural ' <<<"$out" && ok || bad "installed benchmark A01 from $tmp: $out"
+# the engine modules (when built so) are installed and found from the installed command
+if [ -n "$(find "$(dirname "$bobsim")/.." -name 'bobsim-ode.so' 2>/dev/null | head -1)" ]; then
+  mod=$(find "$tmp/prefix" -name 'bobsim-ode.so' | head -1)
+  [ -n "$mod" ] && ok || bad "the ODE module is not installed"
+  want_ode=$("$bobsim" simulate models/single_pivot.yaml --backend ode --revolutions 1 2>&1 |
+    awk '/^damper power/ { print $4; exit }')
+  got_ode=$(cd "$tmp" && env -u BOBSIM_MODULE_DIR "$tmp/prefix/bin/bobsim" simulate \
+    "$tmp/prefix/share/bobsim/models/single_pivot.yaml" --backend ode --revolutions 1 2>&1 |
+    awk '/^damper power/ { print $4; exit }')
+  [ -n "$got_ode" ] && [ "$got_ode" = "$want_ode" ] && ok ||
+    bad "installed bobsim on ODE: '$got_ode' W, the build's $want_ode W"
+fi
 lib=$(find "$tmp/prefix" -name 'libbobsim.so.*.*.*' | head -1)
 [ -n "$lib" ] && ok || bad "no versioned shared library"
 soname=$(objdump -p "$lib" 2>/dev/null | awk '/SONAME/ { print $2 }')

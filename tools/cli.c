@@ -3,6 +3,7 @@
 
 #include "backend.h"
 #include "bob_limits.h"
+#include "engine_module.h"
 #include "mujoco_backend.h"
 #include "model.h"
 #include "outfile.h"
@@ -50,8 +51,16 @@ const struct bob_backend_ops *bob_cli_backend(const char *name, const char *opti
         return NULL;
     }
     if (b == &bob_backend_mujoco && !bob_mujoco_available()) {
-        bob_cli_fail(2, "%s: the mujoco backend is not built into this bobsim: %s", option,
+        /* built as a module that does not load, or not built */
+        bob_cli_fail(2, "%s: the mujoco backend is not %s: %s", option,
+                     bob_engine_is_module(BOB_ENGINE_MUJOCO) ? "usable in this bobsim"
+                                                            : "built into this bobsim",
                      bob_mujoco_absent_reason());
+        return NULL;
+    }
+    bob_error err = {{0}};
+    if (b == &bob_backend_ode && bob_engine_load(BOB_ENGINE_ODE, &err) != BOB_OK) {
+        bob_cli_fail(2, "%s: the ode backend is not usable in this bobsim: %s", option, err.msg);
         return NULL;
     }
     return b;

@@ -331,6 +331,94 @@ static int wall_of(const char *figure, const char *path, bob_solver_path sp, int
     return 0;
 }
 
+/* The startup rows: for a `bobsim info MODEL` process and a `bobsim simulate MODEL
+ * --revolutions 1` process (natural solver), the instructions callgrind counts outside main
+ * (the dynamic loader's mapping and relocation of the shared libraries, their
+ * initializers, and the exit: the whole process less a second count collected only inside
+ * main, --toggle-collect=main) and the whole process, with its median wall time over
+ * repeat runs. The bobsim beside bench is the "fast" column; with a baseline (another
+ * build's bobsim, --startup-baseline) that one is the "reference" column, measured in the
+ * same run. Outside-main rows carry no wall time (it cannot be split off a process). */
+static const char *startup_baseline;
+
+static int startup_measure(const char *bobsim, const char *args, int repeat, int vg,
+                           double *wall, double *whole, double *in_main)
+{
+    char cmd[8192];
+    *wall = *whole = *in_main = -1;
+    double *w = malloc(sizeof *w * (size_t)repeat);
+    if (!w) return 1;
+    snprintf(cmd, sizeof cmd, "'%s' %s >/dev/null 2>&1", bobsim, args);
+    for (int k = 0; k < repeat; k++) {
+        double t0 = now_seconds();
+        if (system(cmd) != 0) {
+            free(w);
+            fprintf(stderr, "bench: %s failed\n", cmd);
+            return 1;
+        }
+        w[k] = now_seconds() - t0;
+    }
+    *wall = median(w, repeat);
+    free(w);
+    if (vg) {
+        snprintf(cmd, sizeof cmd, "'%s' %s", bobsim, args);
+        *whole = callgrind_count(cmd);
+        snprintf(cmd, sizeof cmd, "--collect-atstart=no --toggle-collect=main '%s' %s", bobsim,
+                 args);
+        *in_main = callgrind_count(cmd);
+    }
+    return 0;
+}
+
+static void startup_print(const char *figure, const char *path, double wr, double wf, double ir,
+                          double ifast)
+{
+    printf("%s,%s,", figure, path);
+    if (wr > 0) printf("%.3f", wr * 1e3);
+    printf(",");
+    if (wf > 0) printf("%.3f", wf * 1e3);
+    printf(",");
+    if (wr > 0 && wf > 0) printf("%.3f", wr / wf);
+    printf(",");
+    if (ir > 0) printf("%.0f", ir);
+    printf(",");
+    if (ifast > 0) printf("%.0f", ifast);
+    printf(",");
+    if (ir > 0 && ifast > 0) printf("%.3f", ir / ifast);
+    printf(",,,,\n");
+}
+
+static int startup_rows(const char *dir, const char *path, int repeat, int vg, int header)
+{
+    if (header) {
+        printf("# startup: instructions outside main and whole processes of this build%s; median "
+               "wall of %d repeats%s\n",
+               startup_baseline ? " (fast) beside the baseline's (reference)" : "", repeat,
+               vg ? ", callgrind instructions" : " (valgrind absent: no instruction counts)");
+        printf("figure,model,reference_wall_ms,fast_wall_ms,wall_ratio,reference_Ir,fast_Ir,"
+               "Ir_ratio,reference_power_W,fast_power_W,reference_evaluations,fast_evaluations\n");
+    }
+    char self[4200], args[8192];
+    snprintf(self, sizeof self, "%sbobsim", dir);
+    const char *what[2] = {"info", "simulate on natural"};
+    for (int k = 0; k < 2; k++) {
+        snprintf(args, sizeof args, k == 0 ? "info '%s'" : "simulate '%s' --revolutions 1", path);
+        double wf, whole_f, main_f, wr = -1, whole_r = -1, main_r = -1;
+        if (startup_measure(self, args, repeat, vg, &wf, &whole_f, &main_f) != 0) return 1;
+        if (startup_baseline &&
+            startup_measure(startup_baseline, args, repeat, vg, &wr, &whole_r, &main_r) != 0)
+            return 1;
+        char figure[96];
+        snprintf(figure, sizeof figure, "startup (bobsim %s: outside main)", what[k]);
+        startup_print(figure, path, -1, -1,
+                      whole_r > 0 && main_r > 0 ? whole_r - main_r : -1,
+                      whole_f > 0 && main_f > 0 ? whole_f - main_f : -1);
+        snprintf(figure, sizeof figure, "bobsim %s process (whole)", what[k]);
+        startup_print(figure, path, wr, wf, whole_r, whole_f);
+    }
+    return 0;
+}
+
 static int bench_paths(const char *path, const char *optimize, int repeat, int callgrind_optimize)
 {
     char dir[4096], cmd[8192];
@@ -381,31 +469,7 @@ static int bench_paths(const char *path, const char *optimize, int repeat, int c
         else
             printf(",\n");
     }
-    /* startup: a whole `bobsim info` process (the path does not enter it) */
-    double *w = malloc(sizeof *w * (size_t)repeat);
-    if (!w) return 1;
-    snprintf(cmd, sizeof cmd, "'%sbobsim' info '%s' >/dev/null 2>&1", dir, path);
-    for (int k = 0; k < repeat; k++) {
-        double t0 = now_seconds();
-        if (system(cmd) != 0) {
-            free(w);
-            fprintf(stderr, "bench: %s failed\n", cmd);
-            return 1;
-        }
-        w[k] = now_seconds() - t0;
-    }
-    double ws = median(w, repeat), is = -1;
-    free(w);
-    if (vg) {
-        snprintf(cmd, sizeof cmd, "'%sbobsim' info '%s'", dir, path);
-        is = callgrind_count(cmd);
-    }
-    printf("startup (bobsim info),%s,%.3f,%.3f,1.000,", path, ws * 1e3, ws * 1e3);
-    if (is > 0)
-        printf("%.0f,%.0f,1.000,,,,\n", is, is);
-    else
-        printf(",,,,,,\n");
-    return 0;
+    return startup_rows(dir, path, repeat, vg, 0);
 }
 
 int main(int argc, char **argv)
@@ -413,7 +477,7 @@ int main(int argc, char **argv)
     bob_cli_program = "bench";
     const char *path = "models/single_pivot.yaml";
     const char *optimize = NULL;
-    int repeat = 20, accuracy = 1, steady = 0, paths = 0, callgrind_optimize = 0;
+    int repeat = 20, accuracy = 1, steady = 0, paths = 0, callgrind_optimize = 0, startup = 0;
     const char *measure = NULL, *measure_path = "fast";
     double dt = bob_default_run_options().dt, ref_dt = 1.25e-4;
     for (int i = 1; i < argc; i++) {
@@ -432,6 +496,10 @@ int main(int argc, char **argv)
                    "  --paths        only the natural solver's reference path beside its fast\n"
                    "                 one: steady evaluation, protocol, startup (and --optimize M)\n"
                    "  --callgrind-optimize  with --paths: count the optimization's instructions\n"
+                   "  --startup      only the startup rows (a bobsim info and a natural simulate\n"
+                   "                 process: instructions outside main, whole, wall)\n"
+                   "  --startup-baseline BOBSIM  the startup rows of another build's bobsim\n"
+                   "                 too, as the reference column (--paths, --startup)\n"
                    "  --opt-evals N  the optimization's evaluation budget (default: its own)\n"
                    "  --measure FIG --path reference|fast  one run of FIG (steady, protocol,\n"
                    "                 optimize) on MODEL, for callgrind\n");
@@ -440,6 +508,8 @@ int main(int argc, char **argv)
             steady = 1;
         } else if (strcmp(argv[i], "--paths") == 0) {
             paths = 1;
+        } else if (strcmp(argv[i], "--startup") == 0) {
+            startup = 1;
         } else if (strcmp(argv[i], "--callgrind-optimize") == 0) {
             callgrind_optimize = 1;
         } else if (strcmp(argv[i], "--measure") == 0 && i + 1 < argc) {
@@ -452,7 +522,7 @@ int main(int argc, char **argv)
             path = argv[i];
         } else if (strcmp(argv[i], "--repeat") && strcmp(argv[i], "--dt") &&
                    strcmp(argv[i], "--ref-dt") && strcmp(argv[i], "--optimize") &&
-                   strcmp(argv[i], "--opt-evals")) {
+                   strcmp(argv[i], "--opt-evals") && strcmp(argv[i], "--startup-baseline")) {
             return bob_cli_fail(2, "unknown option '%s' (see --help)", argv[i]);
         } else if (i + 1 >= argc) {
             return bob_cli_fail(2, "option %s needs a value (see --help)", argv[i]);
@@ -469,6 +539,11 @@ int main(int argc, char **argv)
                                     BOB_MAX_DT, argv[i]);
         } else if (strcmp(argv[i], "--optimize") == 0) {
             optimize = argv[++i];
+        } else if (strcmp(argv[i], "--startup-baseline") == 0) {
+            startup_baseline = argv[++i];
+            if (access(startup_baseline, X_OK) != 0)
+                return bob_cli_fail(2, "--startup-baseline: '%s' is not an executable program",
+                                    startup_baseline);
         } else if (strcmp(argv[i], "--opt-evals") == 0) {
             long n;
             if (bob_cli_integer(argv[++i], 1, 100000, &n))
@@ -503,6 +578,11 @@ int main(int argc, char **argv)
         return rc;
     }
     if (paths) return bench_paths(path, optimize, repeat, callgrind_optimize);
+    if (startup) {
+        char dir[4096];
+        own_directory(dir, sizeof dir);
+        return startup_rows(dir, path, repeat, valgrind_present(), 1);
+    }
     bob_cli_stop_runs_on_signal();
     const bob_backend_ops *backends[3] = {&bob_backend_natural, &bob_backend_ode,
                                           &bob_backend_mujoco};

@@ -31,10 +31,11 @@
 #include <time.h>
 #include <unistd.h>
 
-#ifdef BOB_HAVE_MPI
-#include <mpi.h>
-#endif
+#include "engine_module.h"
 
+/* MPI's operations (ensemble/mpi_module.c, a module loaded only under an MPI launcher);
+ * NULL in a serial run. */
+static const bob_mpi_module *mpi = NULL;
 static int ens_rank = 0, ens_size = 1, ens_mpi = 0;
 
 int bob_ens_have_mpi(void)
@@ -60,11 +61,13 @@ int bob_ens_init(int *argc, char ***argv)
 {
 #ifdef BOB_HAVE_MPI
     if (launched_by_mpi()) {
-        int provided;
-        if (MPI_Init_thread(argc, argv, MPI_THREAD_SINGLE, &provided) == MPI_SUCCESS) {
+        bob_error e = {{0}};
+        const bob_mpi_module *t =
+            bob_engine_load(BOB_ENGINE_MPI, &e) == BOB_OK ? bob_engine_mpi() : NULL;
+        if (!t) fprintf(stderr, "bobsim: warning: started by an MPI launcher, but %s\n", e.msg);
+        if (t && t->init(argc, argv, &ens_rank, &ens_size) == 0) {
+            mpi = t;
             ens_mpi = 1;
-            MPI_Comm_rank(MPI_COMM_WORLD, &ens_rank);
-            MPI_Comm_size(MPI_COMM_WORLD, &ens_size);
             if (ens_rank != 0) {
                 fflush(stdout);
                 int fd = open("/dev/null", O_WRONLY);
@@ -88,8 +91,7 @@ int bob_ens_finish(int status)
     if (ens_mpi) {
         fflush(stdout);
         fflush(stderr);
-        MPI_Bcast(&status, 1, MPI_INT, 0, MPI_COMM_WORLD);
-        MPI_Finalize();
+        status = mpi->finish(status);
         ens_mpi = 0;
     }
 #endif
@@ -322,11 +324,7 @@ void bob_ens_result_free(bob_ens_result *r)
 static int agree(int st)
 {
 #ifdef BOB_HAVE_MPI
-    if (ens_mpi) {
-        int all;
-        MPI_Allreduce(&st, &all, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-        return all;
-    }
+    if (ens_mpi) return mpi->max_int(st);
 #endif
     return st;
 }
@@ -337,14 +335,7 @@ static int agree(int st)
 static void wait_for_all(void)
 {
 #ifdef BOB_HAVE_MPI
-    if (ens_mpi) {
-        MPI_Request req;
-        int done = 0;
-        MPI_Ibarrier(MPI_COMM_WORLD, &req);
-        const struct timespec nap = {0, 1000000}; /* 1 ms */
-        while (MPI_Test(&req, &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && !done)
-            nanosleep(&nap, NULL);
-    }
+    if (ens_mpi) mpi->wait_all();
 #endif
 }
 
@@ -415,8 +406,8 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
     }
 #ifdef BOB_HAVE_MPI
     if (ens_mpi) {
-        MPI_Bcast(&st, 1, MPI_INT, 0, MPI_COMM_WORLD);
-        if (st == BOB_OK) MPI_Bcast(have, (int)n, MPI_UNSIGNED_CHAR, 0, MPI_COMM_WORLD);
+        mpi->bcast_int(&st);
+        if (st == BOB_OK) mpi->bcast_bytes(have, (int)n);
     }
 #endif
     if (st != BOB_OK) {
@@ -463,15 +454,8 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
     unsigned char *local = malloc(rsz * cap);
     if (!local) st = BOB_ERR_INTERNAL;
 #ifdef BOB_HAVE_MPI
-    MPI_Win win = MPI_WIN_NULL;
-    long *counter = NULL;
-    if (ens_mpi) {
-        MPI_Win_allocate(root ? (MPI_Aint)sizeof(long) : 0, sizeof(long), MPI_INFO_NULL,
-                         MPI_COMM_WORLD, &counter, &win);
-        if (root) *counter = 0;
-        MPI_Barrier(MPI_COMM_WORLD);
-        MPI_Win_lock_all(0, win);
-    }
+    void *counter = NULL;
+    if (ens_mpi) counter = mpi->counter_open(root);
 #endif
     long next_serial = 0;
     double busy = 0, cpu = 0, last_print = t0, last_sync = t0;
@@ -483,10 +467,9 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
         }
         long first;
 #ifdef BOB_HAVE_MPI
-        if (ens_mpi) {
-            MPI_Fetch_and_op(&chunk, &first, MPI_LONG, 0, 0, MPI_SUM, win);
-            MPI_Win_flush(0, win);
-        } else
+        if (ens_mpi)
+            first = mpi->counter_take(counter, chunk);
+        else
 #endif
         {
             first = next_serial;
@@ -543,10 +526,7 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
     if (fd >= 0 && fsync(fd) != 0) write_bad = 1;
     wait_for_all();
 #ifdef BOB_HAVE_MPI
-    if (ens_mpi) {
-        MPI_Win_unlock_all(win);
-        MPI_Win_free(&win);
-    }
+    if (ens_mpi) mpi->counter_close(counter);
 #endif
     if (fd >= 0) close(fd);
     st = agree(st);
@@ -566,11 +546,8 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
     if (st == BOB_OK) {
 #ifdef BOB_HAVE_MPI
         if (ens_mpi) {
-            double busy_all = 0;
-            MPI_Reduce(&busy, &busy_all, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
-            out->busy_seconds = busy_all;
-            MPI_Reduce(&cpu, &busy_all, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
-            out->cpu_seconds = busy_all;
+            out->busy_seconds = mpi->sum_double(busy);
+            out->cpu_seconds = mpi->sum_double(cpu);
             long cnt = (long)mine, *cnts = NULL;
             int *bytes = NULL, *displs = NULL;
             if (root) {
@@ -578,7 +555,7 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
                 bytes = malloc(sizeof *bytes * ens_size);
                 displs = malloc(sizeof *displs * ens_size);
             }
-            MPI_Gather(&cnt, 1, MPI_LONG, cnts, 1, MPI_LONG, 0, MPI_COMM_WORLD);
+            mpi->gather_long(cnt, cnts);
             int ok = 1;
             if (root) {
                 nall = 0;
@@ -591,10 +568,9 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
                 all = ok ? malloc(rsz * (nall + 1)) : NULL;
                 if (!all) ok = 0;
             }
-            MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
+            mpi->bcast_int(&ok);
             if (ok)
-                MPI_Gatherv(local, (int)(mine * rsz), MPI_BYTE, all, bytes, displs, MPI_BYTE, 0,
-                            MPI_COMM_WORLD);
+                mpi->gatherv_bytes(local, (int)(mine * rsz), all, bytes, displs);
             else {
                 snprintf(err->msg, sizeof err->msg,
                          "ensemble: the results (%ld tasks) are too many to gather at once", n);

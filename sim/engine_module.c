@@ -33,6 +33,9 @@ int bob_engine_is_module(bob_engine_id engine)
 #ifdef BOB_MUJOCO_MODULE
     if (engine == BOB_ENGINE_MUJOCO) return 1;
 #endif
+#ifdef BOB_HAVE_MPI
+    if (engine == BOB_ENGINE_MPI) return 1;
+#endif
 #else
     (void)engine;
 #endif
@@ -46,6 +49,16 @@ bob_status bob_engine_load(bob_engine_id engine, bob_error *err)
     (void)engine;
     (void)err;
     return BOB_OK;
+}
+
+/* MPI linked in (when built with it): ensemble/mpi_module.c is part of the library. */
+const bob_mpi_module *bob_engine_mpi(void)
+{
+#ifdef BOB_HAVE_MPI
+    return bob_engine_entry_mpi();
+#else
+    return NULL;
+#endif
 }
 
 #else
@@ -63,9 +76,20 @@ bob_status bob_engine_load(bob_engine_id engine, bob_error *err)
 #define BOB_MODULE_INSTALL_DIR "/usr/local/lib/bobsim"
 #endif
 
-static const char *const module_file[2] = {"bobsim-ode.so", "bobsim-mujoco.so"};
-static const char *const module_entry[2] = {"bob_engine_entry_ode", "bob_engine_entry_mujoco"};
-static const char *const engine_title[2] = {"ODE", "MuJoCo"};
+static const char *const module_file[3] = {"bobsim-ode.so", "bobsim-mujoco.so",
+                                           "bobsim-mpi.so"};
+static const char *const module_entry[3] = {"bob_engine_entry_ode", "bob_engine_entry_mujoco",
+                                            "bob_engine_entry_mpi"};
+static const char *const engine_title[3] = {"ODE", "MuJoCo", "MPI"};
+static const size_t table_size[3] = {sizeof(bob_ode_module), sizeof(bob_mujoco_module),
+                                     sizeof(bob_mpi_module)};
+
+/* The fields every table begins with. */
+typedef struct module_head {
+    int abi;
+    size_t size;
+    const char *version;
+} module_head;
 
 typedef struct engine_slot {
     int tried;
@@ -74,7 +98,7 @@ typedef struct engine_slot {
     char msg[BOB_MSG_MAX];
 } engine_slot;
 
-static engine_slot slots[2];
+static engine_slot slots[3];
 
 /* The directory of the object this code is in: the program (from /proc/self/exe) or the
  * shared library (its path as the loader opened it, also in object); *shared tells which.
@@ -119,17 +143,11 @@ static int try_module(bob_engine_id engine, const char *dir, char *why, size_t w
     }
     const void *(*entry)(void) = (const void *(*)(void))dlsym(handle, module_entry[engine]);
     const void *table = entry ? entry() : NULL;
-    int abi = -1;
-    size_t tsize = 0;
-    const char *version = NULL;
-    if (table && engine == BOB_ENGINE_ODE) {
-        const bob_ode_module *t = table;
-        abi = t->abi, tsize = t->size, version = t->version;
-    } else if (table) {
-        const bob_mujoco_module *t = table;
-        abi = t->abi, tsize = t->size, version = t->version;
-    }
-    size_t want = engine == BOB_ENGINE_ODE ? sizeof(bob_ode_module) : sizeof(bob_mujoco_module);
+    const module_head *head = table;
+    int abi = head ? head->abi : -1;
+    size_t tsize = head ? head->size : 0;
+    const char *version = head ? head->version : NULL;
+    size_t want = table_size[engine];
     if (!table || abi != BOB_ENGINE_ABI || tsize != want || !version ||
         strcmp(version, BOB_VERSION_TEXT) != 0) {
         snprintf(why, wsize, "%s is not a module of bobsim %s (%s %s)", path, BOB_VERSION_TEXT,
@@ -191,7 +209,7 @@ static void load_engine(bob_engine_id engine)
 
 bob_status bob_engine_load(bob_engine_id engine, bob_error *err)
 {
-    if (engine != BOB_ENGINE_ODE && engine != BOB_ENGINE_MUJOCO) {
+    if (engine != BOB_ENGINE_ODE && engine != BOB_ENGINE_MUJOCO && engine != BOB_ENGINE_MPI) {
         bob_error_set(err, NULL, NULL, "bob_engine_load: no engine %d", (int)engine);
         return BOB_ERR_INPUT;
     }
@@ -204,6 +222,13 @@ bob_status bob_engine_load(bob_engine_id engine, bob_error *err)
     }
     if (s->status != BOB_OK) bob_error_set(err, NULL, NULL, "%s", s->msg);
     return s->status;
+}
+
+const bob_mpi_module *bob_engine_mpi(void)
+{
+    return slots[BOB_ENGINE_MPI].tried && slots[BOB_ENGINE_MPI].status == BOB_OK
+               ? slots[BOB_ENGINE_MPI].table
+               : NULL;
 }
 
 /* ---- ODE ------------------------------------------------------------------------------ */

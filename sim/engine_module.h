@@ -73,10 +73,40 @@ typedef struct bob_mujoco_module {
     void (*drift)(const void *ctx, double *angle, double *slip);
 } bob_mujoco_module;
 
-typedef enum bob_engine_id { BOB_ENGINE_ODE = 0, BOB_ENGINE_MUJOCO = 1 } bob_engine_id;
+/* MPI for the ensembles (ensemble/ensemble.c), as a module too (bobsim-mpi.so,
+ * ensemble/mpi_module.c): OpenMPI's libraries cost about 2.6 M instructions of dynamic
+ * linking in every process, and only a process started by an MPI launcher calls them. The
+ * operations are those of the ensemble driver, on MPI_COMM_WORLD, rank 0 the root. */
+typedef struct bob_mpi_module {
+    int abi;
+    size_t size;
+    const char *version;
+    /* MPI_Init_thread (MPI_THREAD_SINGLE), the rank and the size; 0 on success */
+    int (*init)(int *argc, char ***argv, int *rank, int *size);
+    /* rank 0's status to every rank, then MPI_Finalize; returns that status */
+    int (*finish)(int status);
+    int (*max_int)(int value);                  /* MPI_Allreduce, MPI_MAX */
+    void (*wait_all)(void);                     /* MPI_Ibarrier, waited for with 1 ms naps */
+    void (*bcast_int)(int *value);              /* from rank 0 */
+    void (*bcast_bytes)(unsigned char *p, int n);
+    /* the shared task counter (a window of one long on rank 0, locked for all) */
+    void *(*counter_open)(int root);
+    long (*counter_take)(void *counter, long chunk); /* MPI_Fetch_and_op, MPI_SUM */
+    void (*counter_close)(void *counter);
+    double (*sum_double)(double value); /* MPI_Reduce to rank 0 (0 elsewhere) */
+    void (*gather_long)(long value, long *all); /* all: size entries on rank 0 */
+    void (*gatherv_bytes)(const unsigned char *mine, int n, unsigned char *all,
+                          const int *counts, const int *displs);
+} bob_mpi_module;
+
+typedef enum bob_engine_id {
+    BOB_ENGINE_ODE = 0,
+    BOB_ENGINE_MUJOCO = 1,
+    BOB_ENGINE_MPI = 2
+} bob_engine_id;
 
 /* 1 when this library loads the engine as a module (built with BOB_ENGINE_MODULES), 0 when
- * the engine is linked in (or, MuJoCo, not built at all). */
+ * the engine is linked in (or, MuJoCo and MPI, not built at all). */
 int bob_engine_is_module(bob_engine_id engine);
 
 /* Loads the engine's module (once; later calls return the first answer). BOB_OK, or
@@ -87,5 +117,9 @@ bob_status bob_engine_load(bob_engine_id engine, bob_error *err);
 /* The entries a module exports. */
 const bob_ode_module *bob_engine_entry_ode(void);
 const bob_mujoco_module *bob_engine_entry_mujoco(void);
+const bob_mpi_module *bob_engine_entry_mpi(void);
+
+/* The MPI module's table once bob_engine_load(BOB_ENGINE_MPI) succeeded, else NULL. */
+const bob_mpi_module *bob_engine_mpi(void);
 
 #endif

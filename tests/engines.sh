@@ -58,11 +58,14 @@ if "$bobsim" simulate $m --backend ode --revolutions 1 > /dev/null 2>&1 &&
    LD_DEBUG=files "$bobsim" simulate $m --backend ode --revolutions 1 2>&1 >/dev/null |
      grep -q 'file=.*bobsim-ode\.so'; then
   echo "ode is a module: checking that it loads only when used"
-  # a command that runs the natural solver maps neither engine's library
+  # a command that runs the natural solver maps neither engine's library, nor MPI's
+  # (a module too, loaded only under an MPI launcher: tests/ensemble.sh runs that)
   LD_DEBUG=files "$bobsim" info $m > /dev/null 2> "$tmp/ld"
-  grep -qE 'file=[^ ]*lib(ode|mujoco)\.so' "$tmp/ld" && bad "info loads an engine: $(grep -oE 'file=[^ ]*lib(ode|mujoco)[^ ]*' "$tmp/ld" | head -2)" || ok
+  grep -qE 'file=[^ ]*lib(ode|mujoco|mpi)\.so' "$tmp/ld" && bad "info loads an engine: $(grep -oE 'file=[^ ]*lib(ode|mujoco|mpi)[^ ]*' "$tmp/ld" | head -2)" || ok
   LD_DEBUG=files "$bobsim" simulate $m --revolutions 1 > /dev/null 2> "$tmp/ld"
-  grep -qE 'file=[^ ]*lib(ode|mujoco)\.so' "$tmp/ld" && bad "simulate (natural) loads an engine" || ok
+  grep -qE 'file=[^ ]*lib(ode|mujoco|mpi)\.so' "$tmp/ld" && bad "simulate (natural) loads an engine" || ok
+  LD_DEBUG=files "$bobsim" sweep $m --param cadence=60:70:2 > /dev/null 2> "$tmp/ld"
+  grep -qE 'file=[^ ]*lib(ode|mujoco|mpi)\.so' "$tmp/ld" && bad "a serial sweep loads an engine or MPI" || ok
   # no module where it is looked for: exit 2 naming the module, nothing printed; the
   # natural solver runs as before
   mkdir "$tmp/none"

@@ -69,8 +69,8 @@ static void *mpi_counter_open(int root)
     if (!c) MPI_Abort(MPI_COMM_WORLD, 5);
     c->win = MPI_WIN_NULL;
     c->value = NULL;
-    MPI_Win_allocate(root ? (MPI_Aint)sizeof(long) : 0, sizeof(long), MPI_INFO_NULL,
-                     MPI_COMM_WORLD, &c->value, &c->win);
+    MPI_Win_allocate(root ? (MPI_Aint)sizeof(long) : 0, sizeof(long), MPI_INFO_NULL, MPI_COMM_WORLD,
+                     &c->value, &c->win);
     if (root) *c->value = 0;
     MPI_Barrier(MPI_COMM_WORLD);
     MPI_Win_lock_all(0, c->win);

@@ -76,8 +76,7 @@ const bob_mpi_module *bob_engine_mpi(void)
 #define BOB_MODULE_INSTALL_DIR "/usr/local/lib/bobsim"
 #endif
 
-static const char *const module_file[3] = {"bobsim-ode.so", "bobsim-mujoco.so",
-                                           "bobsim-mpi.so"};
+static const char *const module_file[3] = {"bobsim-ode.so", "bobsim-mujoco.so", "bobsim-mpi.so"};
 static const char *const module_entry[3] = {"bob_engine_entry_ode", "bob_engine_entry_mujoco",
                                             "bob_engine_entry_mpi"};
 static const char *const engine_title[3] = {"ODE", "MuJoCo", "MPI"};
@@ -310,15 +309,19 @@ static bob_status ode_step(void *ctx, bob_error *err)
 static void ode_state(const void *ctx, bob_backend_state *out)
 {
     const bob_ode_module *t = ode_table(NULL);
-    if (t) t->ops->state(ctx, out);
-    else if (out) memset(out, 0, sizeof *out);
+    if (t)
+        t->ops->state(ctx, out);
+    else if (out)
+        memset(out, 0, sizeof *out);
 }
 
 static void ode_stats(const void *ctx, bob_solver_stats *out)
 {
     const bob_ode_module *t = ode_table(NULL);
-    if (t) t->ops->stats(ctx, out);
-    else if (out) memset(out, 0, sizeof *out);
+    if (t)
+        t->ops->stats(ctx, out);
+    else if (out)
+        memset(out, 0, sizeof *out);
 }
 
 static void ode_destroy(void *ctx)
@@ -417,8 +420,8 @@ void bob_mujoco_drift(const void *ctx, double *angle, double *slip)
     if (slip) *slip = NAN;
 }
 
-static bob_status mujoco_create(const bob_model *m, const bob_initial *init, double dt,
-                                void **ctx, bob_error *err)
+static bob_status mujoco_create(const bob_model *m, const bob_initial *init, double dt, void **ctx,
+                                bob_error *err)
 {
     const bob_mujoco_module *t = mujoco_table(err);
     if (!t && ctx) *ctx = NULL;
@@ -434,15 +437,19 @@ static bob_status mujoco_step(void *ctx, bob_error *err)
 static void mujoco_state(const void *ctx, bob_backend_state *out)
 {
     const bob_mujoco_module *t = mujoco_table(NULL);
-    if (t) t->ops->state(ctx, out);
-    else if (out) memset(out, 0, sizeof *out);
+    if (t)
+        t->ops->state(ctx, out);
+    else if (out)
+        memset(out, 0, sizeof *out);
 }
 
 static void mujoco_stats(const void *ctx, bob_solver_stats *out)
 {
     const bob_mujoco_module *t = mujoco_table(NULL);
-    if (t) t->ops->stats(ctx, out);
-    else if (out) memset(out, 0, sizeof *out);
+    if (t)
+        t->ops->stats(ctx, out);
+    else if (out)
+        memset(out, 0, sizeof *out);
 }
 
 static void mujoco_destroy(void *ctx)

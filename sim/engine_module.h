@@ -85,18 +85,18 @@ typedef struct bob_mpi_module {
     int (*init)(int *argc, char ***argv, int *rank, int *size);
     /* rank 0's status to every rank, then MPI_Finalize; returns that status */
     int (*finish)(int status);
-    int (*max_int)(int value);                  /* MPI_Allreduce, MPI_MAX */
-    void (*wait_all)(void);                     /* MPI_Ibarrier, waited for with 1 ms naps */
-    void (*bcast_int)(int *value);              /* from rank 0 */
+    int (*max_int)(int value);     /* MPI_Allreduce, MPI_MAX */
+    void (*wait_all)(void);        /* MPI_Ibarrier, waited for with 1 ms naps */
+    void (*bcast_int)(int *value); /* from rank 0 */
     void (*bcast_bytes)(unsigned char *p, int n);
     /* the shared task counter (a window of one long on rank 0, locked for all) */
     void *(*counter_open)(int root);
     long (*counter_take)(void *counter, long chunk); /* MPI_Fetch_and_op, MPI_SUM */
     void (*counter_close)(void *counter);
-    double (*sum_double)(double value); /* MPI_Reduce to rank 0 (0 elsewhere) */
+    double (*sum_double)(double value);         /* MPI_Reduce to rank 0 (0 elsewhere) */
     void (*gather_long)(long value, long *all); /* all: size entries on rank 0 */
-    void (*gatherv_bytes)(const unsigned char *mine, int n, unsigned char *all,
-                          const int *counts, const int *displs);
+    void (*gatherv_bytes)(const unsigned char *mine, int n, unsigned char *all, const int *counts,
+                          const int *displs);
 } bob_mpi_module;
 
 typedef enum bob_engine_id {

@@ -1,6 +1,7 @@
 # what every program here shares (cli.c): the strict number parser, the output checks,
-# the safe writing of outputs, the plots and the signal handling
-add_library(bobsim_cli_common STATIC cli.c)
+# the safe writing of outputs, the plots and the signal handling; the option tables' parser
+# (opt_table.c)
+add_library(bobsim_cli_common STATIC cli.c opt_table.c)
 target_link_libraries(bobsim_cli_common PUBLIC bobsim_core)
 # the command (its target is bobsim_cli, the library being bobsim; the program is bobsim)
 add_executable(bobsim_cli bobsim.c benchmark_cmd.c run_opts.c compare_cmd.c draw_cmd.c excitation_out.c

@@ -2,6 +2,7 @@
 #include "design_opts.h"
 
 #include "cli.h"
+#include "opt_table.h"
 
 #include "backend.h"
 #include "bob_limits.h"
@@ -27,92 +28,106 @@ void bob_design_cli_help(FILE *to)
                 "  --tol-geometry M, --tol-mass F, --tol-travel F   constraint tolerances\n");
 }
 
+static int design_backend(void *ctx, const char *name, const char *v)
+{
+    (void)name;
+    bob_design_options *o = ctx;
+    if (!bob_backend_find(v)) return bob_cli_fail(2, "unknown backend '%s'", v);
+    o->backend = v;
+    return 0;
+}
+
+static int design_param(void *ctx, const char *name, const char *v)
+{
+    (void)name;
+    bob_design_cli *d = ctx;
+    const char *eq = strchr(v, '=');
+    double value;
+    if (!eq || eq == v || (size_t)(eq - v) >= BOB_NAME_MAX || d->nfixed == 32 ||
+        bob_cli_number(eq + 1, -INFINITY, INFINITY, &value))
+        return bob_cli_fail(2, "--param takes NAME=VALUE, at most 32 (is '%s')", v);
+    memcpy(d->fixed_names[d->nfixed], v, (size_t)(eq - v));
+    d->fixed_names[d->nfixed][eq - v] = 0;
+    d->fixed[d->nfixed] = (bob_override){d->fixed_names[d->nfixed], value};
+    d->nfixed++;
+    return 0;
+}
+
 int bob_design_cli_parse(bob_design_cli *d, int argc, char **argv, int *i, int *status)
 {
-    const char *a = argv[*i];
     bob_design_options *o = &d->o;
-    *status = 0;
-    if (strcmp(a, "--protocol") == 0) {
-        o->steady = 0;
-        return 1;
-    }
-    if (strcmp(a, "--steady") == 0) {
-        o->steady = 1;
-        return 1;
-    }
-    static const char *const valued[] = {
-        "--cadence",    "--torque", "--grade",       "--legs", "--backend",      "--dt",
-        "--param",      "--gear",   "--revolutions", "--vars", "--tol-geometry", "--tol-mass",
-        "--tol-travel", "--theta-origin", NULL};
-    int known = 0;
-    for (int k = 0; valued[k]; k++)
-        known |= strcmp(a, valued[k]) == 0;
-    if (!known) return 0;
-    if (*i + 1 >= argc) {
-        *status = bob_cli_fail(2, "option %s needs a value", a);
-        return 1;
-    }
-    const char *v = argv[++*i];
-    double num;
-    if (strcmp(a, "--cadence") == 0 || strcmp(a, "--torque") == 0 || strcmp(a, "--grade") == 0) {
-        double lo = a[2] == 'c' ? BOB_MIN_CADENCE_RPM : a[2] == 't' ? 0 : -50;
-        double hi = a[2] == 'c' ? BOB_MAX_CADENCE_RPM : a[2] == 't' ? 1000 : 50;
-        double *to = a[2] == 'c' ? &o->cadence_rpm : a[2] == 't' ? &o->torque : &o->grade_percent;
-        if (bob_cli_number(v, lo, hi, to))
-            *status = bob_cli_fail(2, "%s must be a number in [%g, %g] (is '%s')", a, lo, hi, v);
-    } else if (strcmp(a, "--legs") == 0) {
-        if (strcmp(v, "fixed") && strcmp(v, "moving"))
-            *status = bob_cli_fail(2, "--legs must be fixed or moving (is '%s')", v);
-        o->hold_driver = strcmp(v, "fixed") == 0;
-    } else if (strcmp(a, "--backend") == 0) {
-        if (!bob_backend_find(v))
-            *status = bob_cli_fail(2, "unknown backend '%s'", v);
-        else
-            o->backend = v;
-    } else if (strcmp(a, "--dt") == 0) {
-        d->dt_given = 1;
-        if (bob_cli_number(v, BOB_MIN_DT, BOB_MAX_DT, &o->dt))
-            *status = bob_cli_fail(2, "--dt must be a number in [%g, %g] s (is '%s')", BOB_MIN_DT,
-                                   BOB_MAX_DT, v);
-    } else if (strcmp(a, "--param") == 0) {
-        const char *eq = strchr(v, '=');
-        double value;
-        if (!eq || eq == v || (size_t)(eq - v) >= BOB_NAME_MAX || d->nfixed == 32 ||
-            bob_cli_number(eq + 1, -INFINITY, INFINITY, &value)) {
-            *status = bob_cli_fail(2, "--param takes NAME=VALUE, at most 32 (is '%s')", v);
-        } else {
-            memcpy(d->fixed_names[d->nfixed], v, (size_t)(eq - v));
-            d->fixed_names[d->nfixed][eq - v] = 0;
-            d->fixed[d->nfixed] = (bob_override){d->fixed_names[d->nfixed], value};
-            d->nfixed++;
-        }
-    } else if (strcmp(a, "--theta-origin") == 0) {
-        if (strcmp(v, "top") && strcmp(v, "horizontal"))
-            *status = bob_cli_fail(2, "--theta-origin must be top or horizontal (is '%s')", v);
-        o->theta_origin = strcmp(v, "horizontal") == 0;
-    } else if (strcmp(a, "--gear") == 0) {
-        if (strcmp(v, "relative") && strcmp(v, "absolute"))
-            *status = bob_cli_fail(2, "--gear must be relative or absolute (is '%s')", v);
-        o->gear_angles = strcmp(v, "absolute") == 0;
-    } else if (strcmp(a, "--revolutions") == 0) {
-        if (bob_cli_number(v, 2, 100, &num) || num != floor(num))
-            *status =
-                bob_cli_fail(2, "--revolutions must be a whole number from 2 to 100 (is '%s')", v);
-        else
-            o->revolutions = (int)num;
-    } else if (strcmp(a, "--vars") == 0) {
-        o->vars = v;
-    } else if (strcmp(a, "--tol-geometry") == 0) {
-        if (bob_cli_number(v, 1e-9, 0.1, &o->geometry_tol))
-            *status = bob_cli_fail(2, "--tol-geometry must be a number in (0, 0.1] m (is '%s')", v);
-    } else if (strcmp(a, "--tol-mass") == 0) {
-        if (bob_cli_number(v, 1e-9, 1, &o->mass_tol))
-            *status = bob_cli_fail(2, "--tol-mass must be a number in (0, 1] (is '%s')", v);
-    } else if (strcmp(a, "--tol-travel") == 0) {
-        if (bob_cli_number(v, 1e-9, 1, &o->travel_tol))
-            *status = bob_cli_fail(2, "--tol-travel must be a number in (0, 1] (is '%s')", v);
-    }
-    return 1;
+    const bob_opt table[] = {
+        {.name = "--protocol", .kind = BOB_OPT_FLAG, .to = &o->steady, .flag = 0},
+        {.name = "--steady", .kind = BOB_OPT_FLAG, .to = &o->steady, .flag = 1},
+        {.name = "--cadence",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->cadence_rpm,
+         .lo = BOB_MIN_CADENCE_RPM,
+         .hi = BOB_MAX_CADENCE_RPM,
+         .bad = "--cadence must be a number in [{lo}, {hi}] (is '{v}')"},
+        {.name = "--torque",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->torque,
+         .lo = 0,
+         .hi = 1000,
+         .bad = "--torque must be a number in [{lo}, {hi}] (is '{v}')"},
+        {.name = "--grade",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->grade_percent,
+         .lo = -50,
+         .hi = 50,
+         .bad = "--grade must be a number in [{lo}, {hi}] (is '{v}')"},
+        {.name = "--legs",
+         .kind = BOB_OPT_CHOICE,
+         .to = &o->hold_driver,
+         .choices = "moving|fixed",
+         .bad = "--legs must be fixed or moving (is '{v}')"},
+        {.name = "--backend", .kind = BOB_OPT_CUSTOM, .custom = design_backend, .ctx = o},
+        {.name = "--dt",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->dt,
+         .lo = BOB_MIN_DT,
+         .hi = BOB_MAX_DT,
+         .given = &d->dt_given,
+         .bad = "--dt must be a number in [{lo}, {hi}] s (is '{v}')"},
+        {.name = "--param", .kind = BOB_OPT_CUSTOM, .custom = design_param, .ctx = d},
+        {.name = "--theta-origin",
+         .kind = BOB_OPT_CHOICE,
+         .to = &o->theta_origin,
+         .choices = "top|horizontal",
+         .bad = "--theta-origin must be top or horizontal (is '{v}')"},
+        {.name = "--gear",
+         .kind = BOB_OPT_CHOICE,
+         .to = &o->gear_angles,
+         .choices = "relative|absolute",
+         .bad = "--gear must be relative or absolute (is '{v}')"},
+        {.name = "--revolutions",
+         .kind = BOB_OPT_WHOLE,
+         .to = &o->revolutions,
+         .lo = 2,
+         .hi = 100,
+         .bad = "--revolutions must be a whole number from {lo} to {hi} (is '{v}')"},
+        {.name = "--vars", .kind = BOB_OPT_TEXT, .to = &o->vars},
+        {.name = "--tol-geometry",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->geometry_tol,
+         .lo = 1e-9,
+         .hi = 0.1,
+         .bad = "--tol-geometry must be a number in (0, 0.1] m (is '{v}')"},
+        {.name = "--tol-mass",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->mass_tol,
+         .lo = 1e-9,
+         .hi = 1,
+         .bad = "--tol-mass must be a number in (0, 1] (is '{v}')"},
+        {.name = "--tol-travel",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->travel_tol,
+         .lo = 1e-9,
+         .hi = 1,
+         .bad = "--tol-travel must be a number in (0, 1] (is '{v}')"},
+    };
+    return bob_opt_parse(table, (int)(sizeof table / sizeof table[0]), argc, argv, i, status);
 }
 
 void bob_design_cli_finish(bob_design_cli *d)

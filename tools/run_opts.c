@@ -3,6 +3,7 @@
 
 #include "bob_limits.h"
 #include "cli.h"
+#include "opt_table.h"
 #include "mujoco_backend.h"
 #include "mujoco_opts.h"
 #include "ode_backend.h"
@@ -105,6 +106,45 @@ static unsigned group_of(const char *a)
     return 0;
 }
 
+static int run_backend(void *ctx, const char *name, const char *v)
+{
+    bob_run_opts *o = ctx;
+    o->backend = v;
+    return bob_cli_backend(v, name) ? 0 : 2;
+}
+
+static int run_start(void *ctx, const char *name, const char *v)
+{
+    (void)name;
+    bob_run_opts *o = ctx;
+    if (strcmp(v, "equilibrium") == 0)
+        o->start = BOB_START_EQUILIBRIUM;
+    else if (strcmp(v, "assembled") == 0)
+        o->start = BOB_START_ASSEMBLED;
+    else
+        return bob_cli_fail(2, "--start must be equilibrium or assembled (is '%s')", v);
+    return 0;
+}
+
+static int run_param(void *ctx, const char *name, const char *v)
+{
+    (void)name;
+    bob_run_opts *o = ctx;
+    const char *eq = strchr(v, '=');
+    double value;
+    if (!eq || eq == v || (size_t)(eq - v) >= BOB_NAME_MAX)
+        return bob_cli_fail(2, "--param takes NAME=VALUE (is '%s')", v);
+    if (o->nparams == BOB_RUN_OPTS_MAX_PARAMS)
+        return bob_cli_fail(2, "at most %d --param options", BOB_RUN_OPTS_MAX_PARAMS);
+    if (bob_cli_number(eq + 1, -INFINITY, INFINITY, &value))
+        return bob_cli_fail(2, "--param %s: the value is not a number", v);
+    char *pname = o->param_names[o->nparams];
+    memcpy(pname, v, (size_t)(eq - v));
+    pname[eq - v] = 0;
+    o->params[o->nparams++] = (bob_override){pname, value};
+    return 0;
+}
+
 int bob_run_opts_parse(bob_run_opts *o, int argc, char **argv, int *i, int *status)
 {
     const char *a = argv[*i];
@@ -145,88 +185,71 @@ int bob_run_opts_parse(bob_run_opts *o, int argc, char **argv, int *i, int *stat
         if (od < 0) *status = BOB_ERR_INPUT;
         return 1;
     }
-    static const char *const valued[] = {
-        "--legs",         "--gear", "--cadence",     "--torque",   "--grade", "--param",
-        "--backend",      "--dt",   "--revolutions", "--duration", "--start", "--steady-tol",
-        "--theta-origin", NULL};
-    int known = 0;
-    for (int k = 0; valued[k]; k++)
-        known |= strcmp(a, valued[k]) == 0;
-    if (!known) return 0;
-    if (*i + 1 >= argc) {
-        *status = bob_cli_fail(2, "option %s needs a value", a);
-        return 1;
-    }
-    const char *v = argv[++*i];
-    double num;
-    if (strcmp(a, "--legs") == 0) {
-        if (strcmp(v, "fixed") && strcmp(v, "moving"))
-            *status = bob_cli_fail(2, "--legs must be fixed or moving (is '%s')", v);
-        o->legs = v;
-    } else if (strcmp(a, "--gear") == 0) {
-        if (strcmp(v, "relative") && strcmp(v, "absolute"))
-            *status = bob_cli_fail(2, "--gear must be relative or absolute (is '%s')", v);
-        o->gear = strcmp(v, "absolute") == 0;
-    } else if (strcmp(a, "--theta-origin") == 0) {
-        if (strcmp(v, "top") && strcmp(v, "horizontal"))
-            *status = bob_cli_fail(2, "--theta-origin must be top or horizontal (is '%s')", v);
-        o->theta_origin = strcmp(v, "horizontal") == 0;
-    } else if (strcmp(a, "--cadence") == 0) {
-        if (bob_cli_number(v, BOB_MIN_CADENCE_RPM, BOB_MAX_CADENCE_RPM, &o->cadence))
-            *status = bob_cli_fail(2, "--cadence must be a number in [%g, %g] rpm (is '%s')",
-                                   BOB_MIN_CADENCE_RPM, BOB_MAX_CADENCE_RPM, v);
-    } else if (strcmp(a, "--torque") == 0) {
-        if (bob_cli_number(v, 0, 1000, &o->torque))
-            *status = bob_cli_fail(2, "--torque must be a number in [0, 1000] N m (is '%s')", v);
-    } else if (strcmp(a, "--grade") == 0) {
-        if (bob_cli_number(v, -50, 50, &o->grade))
-            *status = bob_cli_fail(2, "--grade must be a number in [-50, 50] %% (is '%s')", v);
-    } else if (strcmp(a, "--revolutions") == 0) {
-        if (bob_cli_number(v, 1, BOB_MAX_REVOLUTIONS, &num) || num != floor(num))
-            *status = bob_cli_fail(2, "--revolutions must be a whole number from 1 to %d (is '%s')",
-                                   BOB_MAX_REVOLUTIONS, v);
-        else
-            o->revolutions = (int)num;
-        o->revolutions_given = 1;
-    } else if (strcmp(a, "--duration") == 0) {
-        o->duration_given = 1;
-        if (bob_cli_number(v, 1e-9, BOB_MAX_DURATION, &o->duration))
-            *status = bob_cli_fail(2, "--duration must be a number in (0, %g] s (is '%s')",
-                                   BOB_MAX_DURATION, v);
-    } else if (strcmp(a, "--dt") == 0) {
-        if (bob_cli_number(v, BOB_MIN_DT, BOB_MAX_DT, &o->dt))
-            *status = bob_cli_fail(2, "--dt must be a number in [%g, %g] s (is '%s')", BOB_MIN_DT,
-                                   BOB_MAX_DT, v);
-    } else if (strcmp(a, "--backend") == 0) {
-        if (!bob_cli_backend(v, "--backend")) *status = 2;
-        o->backend = v;
-    } else if (strcmp(a, "--start") == 0) {
-        if (strcmp(v, "equilibrium") == 0)
-            o->start = BOB_START_EQUILIBRIUM;
-        else if (strcmp(v, "assembled") == 0)
-            o->start = BOB_START_ASSEMBLED;
-        else
-            *status = bob_cli_fail(2, "--start must be equilibrium or assembled (is '%s')", v);
-    } else if (strcmp(a, "--steady-tol") == 0) {
-        if (bob_cli_number(v, 1e-12, 0.1, &o->steady_tol))
-            *status = bob_cli_fail(2, "--steady-tol must be a number in (0, 0.1] (is '%s')", v);
-    } else if (strcmp(a, "--param") == 0) {
-        const char *eq = strchr(v, '=');
-        double value;
-        if (!eq || eq == v || (size_t)(eq - v) >= BOB_NAME_MAX)
-            *status = bob_cli_fail(2, "--param takes NAME=VALUE (is '%s')", v);
-        else if (o->nparams == BOB_RUN_OPTS_MAX_PARAMS)
-            *status = bob_cli_fail(2, "at most %d --param options", BOB_RUN_OPTS_MAX_PARAMS);
-        else if (bob_cli_number(eq + 1, -INFINITY, INFINITY, &value))
-            *status = bob_cli_fail(2, "--param %s: the value is not a number", v);
-        else {
-            char *name = o->param_names[o->nparams];
-            memcpy(name, v, (size_t)(eq - v));
-            name[eq - v] = 0;
-            o->params[o->nparams++] = (bob_override){name, value};
-        }
-    }
-    return 1;
+    const bob_opt table[] = {
+        {.name = "--legs",
+         .kind = BOB_OPT_WORD,
+         .to = &o->legs,
+         .choices = "fixed|moving",
+         .bad = "--legs must be fixed or moving (is '{v}')"},
+        {.name = "--gear",
+         .kind = BOB_OPT_CHOICE,
+         .to = &o->gear,
+         .choices = "relative|absolute",
+         .bad = "--gear must be relative or absolute (is '{v}')"},
+        {.name = "--theta-origin",
+         .kind = BOB_OPT_CHOICE,
+         .to = &o->theta_origin,
+         .choices = "top|horizontal",
+         .bad = "--theta-origin must be top or horizontal (is '{v}')"},
+        {.name = "--cadence",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->cadence,
+         .lo = BOB_MIN_CADENCE_RPM,
+         .hi = BOB_MAX_CADENCE_RPM,
+         .bad = "--cadence must be a number in [{lo}, {hi}] rpm (is '{v}')"},
+        {.name = "--torque",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->torque,
+         .lo = 0,
+         .hi = 1000,
+         .bad = "--torque must be a number in [{lo}, {hi}] N m (is '{v}')"},
+        {.name = "--grade",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->grade,
+         .lo = -50,
+         .hi = 50,
+         .bad = "--grade must be a number in [{lo}, {hi}] % (is '{v}')"},
+        {.name = "--revolutions",
+         .kind = BOB_OPT_WHOLE,
+         .to = &o->revolutions,
+         .lo = 1,
+         .hi = BOB_MAX_REVOLUTIONS,
+         .given = &o->revolutions_given,
+         .bad = "--revolutions must be a whole number from {lo} to {hi} (is '{v}')"},
+        {.name = "--duration",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->duration,
+         .lo = 1e-9,
+         .hi = BOB_MAX_DURATION,
+         .given = &o->duration_given,
+         .bad = "--duration must be a number in (0, {hi}] s (is '{v}')"},
+        {.name = "--dt",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->dt,
+         .lo = BOB_MIN_DT,
+         .hi = BOB_MAX_DT,
+         .bad = "--dt must be a number in [{lo}, {hi}] s (is '{v}')"},
+        {.name = "--backend", .kind = BOB_OPT_CUSTOM, .custom = run_backend, .ctx = o},
+        {.name = "--start", .kind = BOB_OPT_CUSTOM, .custom = run_start, .ctx = o},
+        {.name = "--steady-tol",
+         .kind = BOB_OPT_NUMBER,
+         .to = &o->steady_tol,
+         .lo = 1e-12,
+         .hi = 0.1,
+         .bad = "--steady-tol must be a number in (0, 0.1] (is '{v}')"},
+        {.name = "--param", .kind = BOB_OPT_CUSTOM, .custom = run_param, .ctx = o},
+    };
+    return bob_opt_parse(table, (int)(sizeof table / sizeof table[0]), argc, argv, i, status);
 }
 
 double bob_run_opts_dt(const bob_run_opts *o)

@@ -16,6 +16,8 @@
  */
 #include "bob_limits.h"
 #include "cli.h"
+#include "design_opts.h"
+#include "opt_table.h"
 #include "ode_backend.h"
 #include "design.h"
 
@@ -25,6 +27,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+static int optimize_algo(void *ctx, const char *name, const char *v)
+{
+    (void)name;
+    if (bob_opt_algo_parse(v, ctx))
+        return bob_cli_fail(2, "--algo must be cobyla, auglag, isres or direct (is '%s')", v);
+    return 0;
+}
 
 int bob_cmd_optimize(int argc, char **argv);
 /* tools/multistart_cmd.c */
@@ -186,20 +196,55 @@ static void remove_plot_history(void)
 int bob_cmd_optimize(int argc, char **argv)
 {
     const char *model = NULL, *out = NULL, *history = NULL, *plot = NULL;
-    bob_design_options o = bob_default_design_options();
-    int dt_given = 0;
-    bob_override fixed[32];
-    char fixed_names[32][BOB_NAME_MAX];
-    int nfixed = 0;
+    bob_design_cli dc; /* the design problem's options (design_opts.h) */
+    bob_design_cli_init(&dc);
     bob_opt_settings s = bob_default_opt_settings();
     s.progress = stderr;
     int multistart = 0;
     double distinct = 0.02;
     const char *ms_csv = NULL;
+    /* the optimizer's own options */
+    const bob_opt table[] = {
+        {.name = "--algo", .kind = BOB_OPT_CUSTOM, .custom = optimize_algo, .ctx = &s.algo},
+        {.name = "--max-evals",
+         .kind = BOB_OPT_WHOLE,
+         .to = &s.max_evals,
+         .lo = 1,
+         .hi = 100000,
+         .bad = "--max-evals must be a whole number from {lo} to {hi} (is '{v}')"},
+        {.name = "--max-time",
+         .kind = BOB_OPT_NUMBER,
+         .to = &s.max_seconds,
+         .lo = 1e-9,
+         .hi = 1e6,
+         .bad = "--max-time must be a number in (0, 1e6] s (is '{v}')"},
+        {.name = "--step",
+         .kind = BOB_OPT_NUMBER,
+         .to = &s.initial_step,
+         .lo = 1e-9,
+         .hi = 1,
+         .bad = "--step must be a number in (0, 1] (is '{v}')"},
+        {.name = "--multistart",
+         .kind = BOB_OPT_WHOLE,
+         .to = &multistart,
+         .lo = 1,
+         .hi = 100000,
+         .bad = "--multistart must be a whole number from {lo} to {hi} (is '{v}')"},
+        {.name = "--distinct",
+         .kind = BOB_OPT_NUMBER,
+         .to = &distinct,
+         .lo = 1e-9,
+         .hi = 1,
+         .bad = "--distinct must be a number in (0, 1] (is '{v}')"},
+        {.name = "--csv", .kind = BOB_OPT_TEXT, .to = &ms_csv},
+        {.name = "--out", .kind = BOB_OPT_TEXT, .to = &out},
+        {.name = "--history", .kind = BOB_OPT_TEXT, .to = &history},
+        {.name = "--plot", .kind = BOB_OPT_TEXT, .to = &plot},
+    };
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        double num;
+        int st = 0;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage_optimize(stdout);
             return 0;
@@ -208,122 +253,35 @@ int bob_cmd_optimize(int argc, char **argv)
             s.progress = NULL;
             continue;
         }
-        if (strcmp(a, "--protocol") == 0) {
-            o.steady = 0;
+        if (strcmp(a, "--resume") == 0) /* with --multistart --csv */
             continue;
-        }
-        if (strcmp(a, "--resume") == 0) { /* with --multistart --csv */
-            continue;
-        }
-        if (strcmp(a, "--steady") == 0) { /* the default; accepted as every command does */
-            o.steady = 1;
-            continue;
-        }
-        if (a[0] == '-' && !v) return bob_cli_fail(2, "option %s needs a value", a);
-        if (strcmp(a, "--cadence") == 0 || strcmp(a, "--torque") == 0 ||
-            strcmp(a, "--grade") == 0) {
-            double lo = a[2] == 'c' ? BOB_MIN_CADENCE_RPM : a[2] == 't' ? 0 : -50;
-            double hi = a[2] == 'c' ? BOB_MAX_CADENCE_RPM : a[2] == 't' ? 1000 : 50;
-            double *to = a[2] == 'c' ? &o.cadence_rpm : a[2] == 't' ? &o.torque : &o.grade_percent;
-            if (bob_cli_number(v, lo, hi, to))
-                return bob_cli_fail(2, "%s must be a number in [%g, %g] (is '%s')", a, lo, hi, v);
+        if (a[0] == '-' && !v && strcmp(a, "--protocol") && strcmp(a, "--steady"))
+            return bob_cli_fail(2, "option %s needs a value", a);
+        if (strcmp(a, "--backend") == 0) { /* any engine, with the common message */
+            if (!bob_cli_backend(v, "--backend")) return 2;
+            dc.o.backend = v;
             i++;
             continue;
         }
-        if (strcmp(a, "--algo") == 0) {
-            if (bob_opt_algo_parse(v, &s.algo))
-                return bob_cli_fail(2, "--algo must be cobyla, auglag, isres or direct (is '%s')",
-                                    v);
-        } else if (strcmp(a, "--max-evals") == 0) {
-            if (bob_cli_number(v, 1, 100000, &num) || num != floor(num))
-                return bob_cli_fail(
-                    2, "--max-evals must be a whole number from 1 to 100000 (is '%s')", v);
-            s.max_evals = (int)num;
-        } else if (strcmp(a, "--max-time") == 0) {
-            if (bob_cli_number(v, 1e-9, 1e6, &s.max_seconds))
-                return bob_cli_fail(2, "--max-time must be a number in (0, 1e6] s (is '%s')", v);
-        } else if (strcmp(a, "--legs") == 0) {
-            if (strcmp(v, "fixed") && strcmp(v, "moving"))
-                return bob_cli_fail(2, "--legs must be fixed or moving (is '%s')", v);
-            o.hold_driver = strcmp(v, "fixed") == 0;
-        } else if (strcmp(a, "--backend") == 0) {
-            if (!bob_cli_backend(v, "--backend")) return 2;
-            o.backend = v;
-        } else if (strcmp(a, "--dt") == 0) {
-            dt_given = 1;
-            if (bob_cli_number(v, BOB_MIN_DT, BOB_MAX_DT, &o.dt))
-                return bob_cli_fail(2, "--dt must be a number in [%g, %g] s (is '%s')", BOB_MIN_DT,
-                                    BOB_MAX_DT, v);
-        } else if (strcmp(a, "--param") == 0) {
-            const char *eq = strchr(v, '=');
-            double value;
-            if (!eq || eq == v || (size_t)(eq - v) >= BOB_NAME_MAX || nfixed == 32 ||
-                bob_cli_number(eq + 1, -INFINITY, INFINITY, &value))
-                return bob_cli_fail(2, "--param takes NAME=VALUE, at most 32 (is '%s')", v);
-            memcpy(fixed_names[nfixed], v, (size_t)(eq - v));
-            fixed_names[nfixed][eq - v] = 0;
-            fixed[nfixed] = (bob_override){fixed_names[nfixed], value};
-            nfixed++;
-        } else if (strcmp(a, "--gear") == 0) {
-            if (strcmp(v, "relative") && strcmp(v, "absolute"))
-                return bob_cli_fail(2, "--gear must be relative or absolute (is '%s')", v);
-            o.gear_angles = strcmp(v, "absolute") == 0;
-        } else if (strcmp(a, "--theta-origin") == 0) {
-            if (strcmp(v, "top") && strcmp(v, "horizontal"))
-                return bob_cli_fail(2, "--theta-origin must be top or horizontal (is '%s')", v);
-            o.theta_origin = strcmp(v, "horizontal") == 0;
-        } else if (strcmp(a, "--revolutions") == 0) {
-            if (bob_cli_number(v, 2, 100, &num) || num != floor(num))
-                return bob_cli_fail(
-                    2, "--revolutions must be a whole number from 2 to 100 (is '%s')", v);
-            o.revolutions = (int)num;
-        } else if (strcmp(a, "--vars") == 0) {
-            o.vars = v;
-        } else if (strcmp(a, "--tol-geometry") == 0) {
-            if (bob_cli_number(v, 1e-9, 0.1, &o.geometry_tol))
-                return bob_cli_fail(2, "--tol-geometry must be a number in (0, 0.1] m (is '%s')",
-                                    v);
-        } else if (strcmp(a, "--tol-mass") == 0) {
-            if (bob_cli_number(v, 1e-9, 1, &o.mass_tol))
-                return bob_cli_fail(2, "--tol-mass must be a number in (0, 1] (is '%s')", v);
-        } else if (strcmp(a, "--tol-travel") == 0) {
-            if (bob_cli_number(v, 1e-9, 1, &o.travel_tol))
-                return bob_cli_fail(2, "--tol-travel must be a number in (0, 1] (is '%s')", v);
-        } else if (strcmp(a, "--step") == 0) {
-            if (bob_cli_number(v, 1e-9, 1, &s.initial_step))
-                return bob_cli_fail(2, "--step must be a number in (0, 1] (is '%s')", v);
-        } else if (strcmp(a, "--multistart") == 0) {
-            if (bob_cli_number(v, 1, 100000, &num) || num != floor(num))
-                return bob_cli_fail(
-                    2, "--multistart must be a whole number from 1 to 100000 (is '%s')", v);
-            multistart = (int)num;
-        } else if (strcmp(a, "--distinct") == 0) {
-            if (bob_cli_number(v, 1e-9, 1, &distinct))
-                return bob_cli_fail(2, "--distinct must be a number in (0, 1] (is '%s')", v);
-        } else if (strcmp(a, "--csv") == 0) {
-            ms_csv = v;
-        } else if (strcmp(a, "--out") == 0) {
-            out = v;
-        } else if (strcmp(a, "--history") == 0) {
-            history = v;
-        } else if (strcmp(a, "--plot") == 0) {
-            plot = v;
+        if (bob_design_cli_parse(&dc, argc, argv, &i, &st) ||
+            bob_opt_parse(table, (int)(sizeof table / sizeof table[0]), argc, argv, &i, &st)) {
+            if (st) return st;
         } else if (a[0] == '-') {
             return bob_cli_fail(2, "unknown option '%s' (see --help)", a);
         } else {
             if (model) return bob_cli_fail(2, "unexpected argument '%s'", a);
             model = a;
-            continue;
         }
-        i++;
     }
     if (!model) return bob_cli_fail(2, "no model file given (see --help)%s", "");
     if (!out) return bob_cli_fail(2, "--out FILE is required (see --help)%s", "");
-    if (!dt_given && strcmp(o.backend, "ode") == 0) o.dt = BOB_ODE_DEFAULT_DT;
+    bob_design_cli_finish(&dc); /* the ODE step without --dt, the held parameters */
+    bob_design_options o = dc.o;
     if (multistart) {
         if (history || plot)
-            return bob_cli_fail(2, "--history and --plot are for one optimization, not "
-                                   "--multistart (its --csv has every start)%s",
+            return bob_cli_fail(2,
+                                "--history and --plot are for one optimization, not "
+                                "--multistart (its --csv has every start)%s",
                                 "");
         if (ms_csv && strlen(ms_csv) > 1000)
             return bob_cli_fail(2, "--csv: the path is too long%s", "");
@@ -333,8 +291,6 @@ int bob_cmd_optimize(int argc, char **argv)
         int ms_st = bob_cli_check_outputs(outs, 3, ins, 1);
         if (ms_st) return ms_st;
         bob_cli_catch_signals();
-        o.fixed = fixed;
-        o.nfixed = nfixed;
         return bob_optimize_multistart(model, &o, &s, multistart, distinct, out, ms_csv, argc,
                                        argv);
     }
@@ -359,8 +315,6 @@ int bob_cmd_optimize(int argc, char **argv)
 
     bob_design *d;
     bob_error err = {{0}};
-    o.fixed = fixed;
-    o.nfixed = nfixed;
     bob_status st = bob_design_create(model, &o, &d, &err);
     if (st != BOB_OK) {
         fprintf(stderr, "bobsim: %s\n", err.msg);

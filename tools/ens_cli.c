@@ -1,6 +1,8 @@
 /* bobsim: the ensemble commands' shared command-line pieces (ens_cli.h). */
 #include "ens_cli.h"
 
+#include "cli.h"
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -75,8 +77,8 @@ void bob_ens_cli_report(const char *command, const bob_ens_result *r, int quiet)
             "%.2f s: %.2f ms a task (%.2f ms CPU), time in tasks %.1f %% (gather %.3f s)\n",
             command, r->done, r->ntasks, r->failed, r->resumed ? ", some resumed" : "", ran,
             r->ranks, r->ranks == 1 ? "" : "s", r->wall_seconds,
-            ran > 0 ? 1e3 * r->busy_seconds / ran : 0.0,
-            ran > 0 ? 1e3 * r->cpu_seconds / ran : 0.0, 100 * eff, r->gather_seconds);
+            ran > 0 ? 1e3 * r->busy_seconds / ran : 0.0, ran > 0 ? 1e3 * r->cpu_seconds / ran : 0.0,
+            100 * eff, r->gather_seconds);
     if (r->resumed)
         fprintf(stderr, "bobsim %s: %ld tasks read from the checkpoint\n", command, r->resumed);
 }
@@ -92,4 +94,12 @@ void bob_ens_cli_finish_checkpoint(const char *command, const bob_ens_result *r,
                 command, checkpoint);
     else
         bob_ens_checkpoint_remove(checkpoint);
+}
+
+int bob_ens_cli_design(void *ctx, const char *name, const char *value)
+{
+    (void)name;
+    if (bob_ens_design_parse(value, ctx))
+        return bob_cli_fail(2, "--design must be sobol, halton or lhs (is '%s')", value);
+    return 0;
 }

@@ -29,4 +29,8 @@ void bob_ens_cli_report(const char *command, const bob_ens_result *r, int quiet)
 void bob_ens_cli_finish_checkpoint(const char *command, const bob_ens_result *r,
                                    const char *checkpoint);
 
+/* --design for an option table (opt_table.h, BOB_OPT_CUSTOM, ctx a bob_ens_design *): 0, or 2
+ * after printing that it must be sobol, halton or lhs. */
+int bob_ens_cli_design(void *ctx, const char *name, const char *value);
+
 #endif

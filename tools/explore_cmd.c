@@ -12,6 +12,7 @@
  * feasible set and the fronts as CSV and the pairwise scatter plots (gnuplot).
  */
 #include "cli.h"
+#include "opt_table.h"
 #include "design_opts.h"
 #include "ens_cli.h"
 
@@ -24,14 +25,15 @@
 
 static void usage_explore(FILE *to)
 {
-    fprintf(to, "usage: bobsim explore MODEL --samples N [options]\n"
-                "Samples the design variables of MODEL (as optimize: the parameters marked\n"
-                "`design: true`, or --vars) quasi-randomly within their bounds and evaluates\n"
-                "each design with the optimizer's constraints and objective. Runs on every MPI\n"
-                "rank when started by mpirun or srun, with the same output. Options:\n"
-                "  --samples N           designs to evaluate (1 to 10000000)\n"
-                "  --design sobol|halton|lhs   the sample design (default sobol; GSL)\n"
-                "  --seed S              the Latin hypercube's seed (default 1)\n"
+    fprintf(to,
+            "usage: bobsim explore MODEL --samples N [options]\n"
+            "Samples the design variables of MODEL (as optimize: the parameters marked\n"
+            "`design: true`, or --vars) quasi-randomly within their bounds and evaluates\n"
+            "each design with the optimizer's constraints and objective. Runs on every MPI\n"
+            "rank when started by mpirun or srun, with the same output. Options:\n"
+            "  --samples N           designs to evaluate (1 to 10000000)\n"
+            "  --design sobol|halton|lhs   the sample design (default sobol; GSL)\n"
+            "  --seed S              the Latin hypercube's seed (default 1)\n"
             "  --no-screen           simulate every design; by default a design that already\n"
             "                        violates a constraint of the stroke sweep or the mass is\n"
             "                        not simulated (its power and the run's constraints empty)\n");
@@ -225,12 +227,32 @@ int bob_cmd_explore(int argc, char **argv)
                *pplot = NULL;
     long samples = 0;
     int resume = 0, quiet = 0;
-    unsigned long seed = 1;
+    long seed_value = 1;
     bob_ens_design design = BOB_ENS_SOBOL;
+    /* explore's own options (the design problem's: design_opts.h) */
+    const bob_opt table[] = {
+        {.name = "--samples",
+         .kind = BOB_OPT_LONG,
+         .to = &samples,
+         .lo = 1,
+         .hi = 1e7,
+         .bad = "--samples must be a whole number from 1 to 10000000 (is '{v}')"},
+        {.name = "--design", .kind = BOB_OPT_CUSTOM, .custom = bob_ens_cli_design, .ctx = &design},
+        {.name = "--seed",
+         .kind = BOB_OPT_LONG,
+         .to = &seed_value,
+         .lo = 0,
+         .hi = 4294967295.0,
+         .bad = "--seed must be a whole number from 0 to 4294967295 (is '{v}')"},
+        {.name = "--csv", .kind = BOB_OPT_TEXT, .to = &csv},
+        {.name = "--feasible", .kind = BOB_OPT_TEXT, .to = &feas},
+        {.name = "--pareto", .kind = BOB_OPT_TEXT, .to = &pareto},
+        {.name = "--plot", .kind = BOB_OPT_TEXT, .to = &plot},
+        {.name = "--pareto-plot", .kind = BOB_OPT_TEXT, .to = &pplot},
+    };
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int st;
-        double num;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage_explore(stdout);
             return 0;
@@ -252,42 +274,16 @@ int bob_cmd_explore(int argc, char **argv)
             continue;
         }
         if (a[0] == '-' && !v) return bob_cli_fail(2, "option %s needs a value", a);
-        if (strcmp(a, "--samples") == 0) {
-            if (bob_cli_number(v, 1, 1e7, &num) || num != floor(num))
-                return bob_cli_fail(2,
-                                    "--samples must be a whole number from 1 to 10000000 "
-                                    "(is '%s')",
-                                    v);
-            samples = (long)num;
-        } else if (strcmp(a, "--design") == 0) {
-            if (bob_ens_design_parse(v, &design))
-                return bob_cli_fail(2, "--design must be sobol, halton or lhs (is '%s')", v);
-        } else if (strcmp(a, "--seed") == 0) {
-            if (bob_cli_number(v, 0, 4294967295.0, &num) || num != floor(num))
-                return bob_cli_fail(2,
-                                    "--seed must be a whole number from 0 to 4294967295 "
-                                    "(is '%s')",
-                                    v);
-            seed = (unsigned long)num;
-        } else if (strcmp(a, "--csv") == 0) {
-            csv = v;
-        } else if (strcmp(a, "--feasible") == 0) {
-            feas = v;
-        } else if (strcmp(a, "--pareto") == 0) {
-            pareto = v;
-        } else if (strcmp(a, "--plot") == 0) {
-            plot = v;
-        } else if (strcmp(a, "--pareto-plot") == 0) {
-            pplot = v;
+        if (bob_opt_parse(table, (int)(sizeof table / sizeof table[0]), argc, argv, &i, &st)) {
+            if (st) return st;
         } else if (a[0] == '-') {
             return bob_cli_fail(2, "unknown option '%s' (see --help)", a);
         } else {
             if (model) return bob_cli_fail(2, "unexpected argument '%s'", a);
             model = a;
-            continue;
         }
-        i++;
     }
+    unsigned long seed = (unsigned long)seed_value;
     if (!model) return bob_cli_fail(2, "no model file given (see --help)%s", "");
     if (!samples) return bob_cli_fail(2, "explore needs --samples N (see --help)%s", "");
     if (resume && !csv) return bob_cli_fail(2, "--resume needs --csv FILE%s", "");

@@ -78,6 +78,12 @@ int bob_opt_parse(const bob_opt *table, int n, int argc, char **argv, int *i, in
         else
             *(int *)o->to = (int)num;
         break;
+    case BOB_OPT_LONG:
+        if (bob_cli_number(v, o->lo, o->hi, &num) || num != floor(num))
+            *status = refuse(o, v);
+        else
+            *(long *)o->to = (long)num;
+        break;
     case BOB_OPT_CHOICE: {
         int k = choice_index(o->choices, v);
         *(int *)o->to = k > 0 ? k : 0;

@@ -12,6 +12,7 @@ typedef enum bob_opt_kind {
     BOB_OPT_FLAG,   /* no value: *(int *)to = flag */
     BOB_OPT_NUMBER, /* a number in [lo, hi] into *(double *)to */
     BOB_OPT_WHOLE,  /* a whole number in [lo, hi] (written as any number) into *(int *)to */
+    BOB_OPT_LONG,   /* the same into *(long *)to (lo, hi within 2^53) */
     BOB_OPT_CHOICE, /* one of the words of choices ("relative|absolute"): its index into
                      *(int *)to (set even when refused) */
     BOB_OPT_WORD,   /* one of the words of choices: the value itself into *(const char **)to
@@ -24,9 +25,9 @@ typedef struct bob_opt {
     const char *name; /* "--dt" */
     bob_opt_kind kind;
     void *to;
-    double lo, hi;       /* NUMBER, WHOLE */
+    double lo, hi;       /* NUMBER, WHOLE, LONG */
     const char *choices; /* CHOICE, WORD */
-    /* The refusal of a bad value (NUMBER, WHOLE, CHOICE, WORD), with {v} standing for the
+    /* The refusal of a bad value (NUMBER, WHOLE, LONG, CHOICE, WORD), with {v} standing for the
      * value, {lo} and {hi} for the range (as %g prints them). */
     const char *bad;
     int *given; /* set to 1 when the option is seen (before its value is checked); NULL */

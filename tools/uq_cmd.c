@@ -10,6 +10,7 @@
  * of each output with each input; writes every sample as CSV and the histograms.
  */
 #include "cli.h"
+#include "opt_table.h"
 #include "ens_cli.h"
 #include "run_opts.h"
 
@@ -148,6 +149,24 @@ static int plot_histograms(const char *png, const bob_ens_result *r, const char 
     return bob_plot_close(&pl);
 }
 
+/* --vary NAME=DIST: one more input (its distribution is read later). */
+static int uq_vary(void *ctx, const char *name, const char *v)
+{
+    (void)name;
+    uq *q = ctx;
+    const char *eq = strchr(v, '=');
+    if (!eq || eq == v || (size_t)(eq - v) >= BOB_NAME_MAX)
+        return bob_cli_fail(2, "--vary takes NAME=DIST (is '%s')", v);
+    if (q->n == UQ_MAX_INPUTS) return bob_cli_fail(2, "--vary: at most %d inputs", UQ_MAX_INPUTS);
+    memcpy(q->name[q->n], v, (size_t)(eq - v));
+    q->name[q->n][eq - v] = 0;
+    for (int j = 0; j < q->n; j++)
+        if (strcmp(q->name[j], q->name[q->n]) == 0)
+            return bob_cli_fail(2, "--vary %s: %s is varied twice", v, q->name[j]);
+    q->spec[q->n++] = eq + 1;
+    return 0;
+}
+
 int bob_cmd_uq(int argc, char **argv)
 {
     uq q;
@@ -155,13 +174,30 @@ int bob_cmd_uq(int argc, char **argv)
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest) return BOB_ERR_INTERNAL;
     int nrest = 0, resume = 0, st;
-    long samples = 0;
-    unsigned long seed = 1;
+    long samples = 0, seed_value = 1;
     bob_ens_design design = BOB_ENS_SOBOL;
     const char *csv = NULL, *plot = NULL;
+    /* uq's own options; the others are the run options (run_opts.h) */
+    const bob_opt table[] = {
+        {.name = "--vary", .kind = BOB_OPT_CUSTOM, .custom = uq_vary, .ctx = &q},
+        {.name = "--samples",
+         .kind = BOB_OPT_LONG,
+         .to = &samples,
+         .lo = 2,
+         .hi = 1e7,
+         .bad = "--samples must be a whole number from 2 to 10000000 (is '{v}')"},
+        {.name = "--design", .kind = BOB_OPT_CUSTOM, .custom = bob_ens_cli_design, .ctx = &design},
+        {.name = "--seed",
+         .kind = BOB_OPT_LONG,
+         .to = &seed_value,
+         .lo = 0,
+         .hi = 4294967295.0,
+         .bad = "--seed must be a whole number from 0 to 4294967295 (is '{v}')"},
+        {.name = "--csv", .kind = BOB_OPT_TEXT, .to = &csv},
+        {.name = "--plot", .kind = BOB_OPT_TEXT, .to = &plot},
+    };
     for (int i = 0; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        double num;
+        const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage_uq(stdout);
             free(rest);
@@ -171,58 +207,16 @@ int bob_cmd_uq(int argc, char **argv)
             resume = 1;
             continue;
         }
-        int mine = strcmp(a, "--vary") == 0 || strcmp(a, "--samples") == 0 ||
-                   strcmp(a, "--design") == 0 || strcmp(a, "--seed") == 0 ||
-                   strcmp(a, "--csv") == 0 || strcmp(a, "--plot") == 0;
-        if (!mine) {
-            rest[nrest++] = argv[i];
+        if (!bob_opt_parse(table, (int)(sizeof table / sizeof table[0]), argc, argv, &i, &st)) {
+            rest[nrest++] = argv[i]; /* the run options */
             continue;
-        }
-        st = 0;
-        if (!v) {
-            st = bob_cli_fail(2, "option %s needs a value", a);
-        } else if (strcmp(a, "--vary") == 0) {
-            const char *eq = strchr(v, '=');
-            if (!eq || eq == v || (size_t)(eq - v) >= BOB_NAME_MAX)
-                st = bob_cli_fail(2, "--vary takes NAME=DIST (is '%s')", v);
-            else if (q.n == UQ_MAX_INPUTS)
-                st = bob_cli_fail(2, "--vary: at most %d inputs", UQ_MAX_INPUTS);
-            else {
-                memcpy(q.name[q.n], v, (size_t)(eq - v));
-                q.name[q.n][eq - v] = 0;
-                for (int j = 0; j < q.n && !st; j++)
-                    if (strcmp(q.name[j], q.name[q.n]) == 0)
-                        st = bob_cli_fail(2, "--vary %s: %s is varied twice", v, q.name[j]);
-                q.spec[q.n++] = eq + 1;
-            }
-        } else if (strcmp(a, "--samples") == 0) {
-            if (bob_cli_number(v, 2, 1e7, &num) || num != floor(num))
-                st = bob_cli_fail(2,
-                                  "--samples must be a whole number from 2 to 10000000 (is "
-                                  "'%s')",
-                                  v);
-            samples = (long)num;
-        } else if (strcmp(a, "--design") == 0) {
-            if (bob_ens_design_parse(v, &design))
-                st = bob_cli_fail(2, "--design must be sobol, halton or lhs (is '%s')", v);
-        } else if (strcmp(a, "--seed") == 0) {
-            if (bob_cli_number(v, 0, 4294967295.0, &num) || num != floor(num))
-                st = bob_cli_fail(2,
-                                  "--seed must be a whole number from 0 to 4294967295 (is "
-                                  "'%s')",
-                                  v);
-            seed = (unsigned long)num;
-        } else if (strcmp(a, "--csv") == 0) {
-            csv = v;
-        } else {
-            plot = v;
         }
         if (st) {
             free(rest);
             return st;
         }
-        i++;
     }
+    unsigned long seed = (unsigned long)seed_value;
     bob_run_opts *c = &q.c;
     bob_run_opts_init(c);
     for (int i = 0; i < nrest; i++) {

@@ -8,6 +8,7 @@
  * is a row with its status and reason, and the sweep goes on.
  */
 #include "cli.h"
+#include "opt_table.h"
 #include "ens_cli.h"
 #include "run_opts.h"
 
@@ -238,6 +239,17 @@ int bob_cmd_sweep(int argc, char **argv)
     if (!rest) return BOB_ERR_INTERNAL;
     int nrest = 0, resume = 0;
     const char *legs = "both", *plot = NULL, *csv_path = NULL;
+    /* sweep's own options, when a value follows (else they are the run options') */
+    const bob_opt table[] = {
+        {.name = "--legs",
+         .kind = BOB_OPT_WORD,
+         .to = &legs,
+         .choices = "fixed|moving|both",
+         .bad = "--legs must be fixed, moving or both (is '{v}')"},
+        {.name = "--plot", .kind = BOB_OPT_TEXT, .to = &plot},
+        {.name = "--csv", .kind = BOB_OPT_TEXT, .to = &csv_path},
+    };
+    int opt_st = 0;
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             usage_sweep(stdout);
@@ -274,23 +286,16 @@ int bob_cmd_sweep(int argc, char **argv)
             ax->n = (int)count;
             s.naxes++;
             i++;
-        } else if (v && strcmp(argv[i], "--legs") == 0) {
-            if (strcmp(v, "fixed") && strcmp(v, "moving") && strcmp(v, "both")) {
+        } else if (v && bob_opt_parse(table, (int)(sizeof table / sizeof table[0]), argc, argv, &i,
+                                      &opt_st)) {
+            if (opt_st) {
                 free(rest);
-                return bob_cli_fail(2, "--legs must be fixed, moving or both (is '%s')", v);
+                return opt_st;
             }
-            legs = v;
-            i++;
-        } else if (v && strcmp(argv[i], "--plot") == 0) {
-            plot = v;
-            i++;
-        } else if (v && strcmp(argv[i], "--csv") == 0) {
-            csv_path = v;
-            i++;
         } else if (strcmp(argv[i], "--resume") == 0) {
             resume = 1;
         } else {
-            rest[nrest++] = argv[i];
+            rest[nrest++] = argv[i]; /* the run options */
         }
     }
     bob_run_opts *c = &s.c;

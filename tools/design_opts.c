@@ -3,6 +3,7 @@
 
 #include "cli.h"
 #include "opt_table.h"
+#include "run_opts.h"
 
 #include "backend.h"
 #include "bob_limits.h"
@@ -83,24 +84,10 @@ int bob_design_cli_parse(bob_design_cli *d, int argc, char **argv, int *i, int *
          .choices = "moving|fixed",
          .bad = "--legs must be fixed or moving (is '{v}')"},
         {.name = "--backend", .kind = BOB_OPT_CUSTOM, .custom = design_backend, .ctx = o},
-        {.name = "--dt",
-         .kind = BOB_OPT_NUMBER,
-         .to = &o->dt,
-         .lo = BOB_MIN_DT,
-         .hi = BOB_MAX_DT,
-         .given = &d->dt_given,
-         .bad = "--dt must be a number in [{lo}, {hi}] s (is '{v}')"},
+        bob_run_opt_dt(&o->dt, &d->dt_given),
         {.name = "--param", .kind = BOB_OPT_CUSTOM, .custom = design_param, .ctx = d},
-        {.name = "--theta-origin",
-         .kind = BOB_OPT_CHOICE,
-         .to = &o->theta_origin,
-         .choices = "top|horizontal",
-         .bad = "--theta-origin must be top or horizontal (is '{v}')"},
-        {.name = "--gear",
-         .kind = BOB_OPT_CHOICE,
-         .to = &o->gear_angles,
-         .choices = "relative|absolute",
-         .bad = "--gear must be relative or absolute (is '{v}')"},
+        bob_run_opt_theta_origin(&o->theta_origin),
+        bob_run_opt_gear(&o->gear_angles),
         {.name = "--revolutions",
          .kind = BOB_OPT_WHOLE,
          .to = &o->revolutions,

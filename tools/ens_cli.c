@@ -96,10 +96,36 @@ void bob_ens_cli_finish_checkpoint(const char *command, const bob_ens_result *r,
         bob_ens_checkpoint_remove(checkpoint);
 }
 
-int bob_ens_cli_design(void *ctx, const char *name, const char *value)
+static int design_value(void *ctx, const char *name, const char *value)
 {
     (void)name;
     if (bob_ens_design_parse(value, ctx))
         return bob_cli_fail(2, "--design must be sobol, halton or lhs (is '%s')", value);
     return 0;
+}
+
+bob_opt bob_ens_cli_samples_opt(long *samples, double lo)
+{
+    return (bob_opt){.name = "--samples",
+                     .kind = BOB_OPT_LONG,
+                     .to = samples,
+                     .lo = lo,
+                     .hi = 1e7,
+                     .bad = "--samples must be a whole number from {lo} to 10000000 (is '{v}')"};
+}
+
+bob_opt bob_ens_cli_design_opt(bob_ens_design *design)
+{
+    return (bob_opt){
+        .name = "--design", .kind = BOB_OPT_CUSTOM, .custom = design_value, .ctx = design};
+}
+
+bob_opt bob_ens_cli_seed_opt(long *seed)
+{
+    return (bob_opt){.name = "--seed",
+                     .kind = BOB_OPT_LONG,
+                     .to = seed,
+                     .lo = 0,
+                     .hi = 4294967295.0,
+                     .bad = "--seed must be a whole number from 0 to 4294967295 (is '{v}')"};
 }

@@ -5,6 +5,7 @@
 #define BOB_ENS_CLI_H
 
 #include "ensemble.h"
+#include "opt_table.h"
 
 #include <stddef.h>
 #include <stdio.h>
@@ -29,8 +30,10 @@ void bob_ens_cli_report(const char *command, const bob_ens_result *r, int quiet)
 void bob_ens_cli_finish_checkpoint(const char *command, const bob_ens_result *r,
                                    const char *checkpoint);
 
-/* --design for an option table (opt_table.h, BOB_OPT_CUSTOM, ctx a bob_ens_design *): 0, or 2
- * after printing that it must be sobol, halton or lhs. */
-int bob_ens_cli_design(void *ctx, const char *name, const char *value);
+/* The ensembles' sampling options as entries of an option table (opt_table.h): --samples N
+ * (a whole number from lo to 10^7), --design sobol|halton|lhs, --seed S (0 to 2^32 - 1). */
+bob_opt bob_ens_cli_samples_opt(long *samples, double lo);
+bob_opt bob_ens_cli_design_opt(bob_ens_design *design);
+bob_opt bob_ens_cli_seed_opt(long *seed);
 
 #endif

@@ -231,19 +231,9 @@ int bob_cmd_explore(int argc, char **argv)
     bob_ens_design design = BOB_ENS_SOBOL;
     /* explore's own options (the design problem's: design_opts.h) */
     const bob_opt table[] = {
-        {.name = "--samples",
-         .kind = BOB_OPT_LONG,
-         .to = &samples,
-         .lo = 1,
-         .hi = 1e7,
-         .bad = "--samples must be a whole number from 1 to 10000000 (is '{v}')"},
-        {.name = "--design", .kind = BOB_OPT_CUSTOM, .custom = bob_ens_cli_design, .ctx = &design},
-        {.name = "--seed",
-         .kind = BOB_OPT_LONG,
-         .to = &seed_value,
-         .lo = 0,
-         .hi = 4294967295.0,
-         .bad = "--seed must be a whole number from 0 to 4294967295 (is '{v}')"},
+        bob_ens_cli_samples_opt(&samples, 1),
+        bob_ens_cli_design_opt(&design),
+        bob_ens_cli_seed_opt(&seed_value),
         {.name = "--csv", .kind = BOB_OPT_TEXT, .to = &csv},
         {.name = "--feasible", .kind = BOB_OPT_TEXT, .to = &feas},
         {.name = "--pareto", .kind = BOB_OPT_TEXT, .to = &pareto},

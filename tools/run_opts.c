@@ -106,6 +106,35 @@ static unsigned group_of(const char *a)
     return 0;
 }
 
+bob_opt bob_run_opt_gear(int *to)
+{
+    return (bob_opt){.name = "--gear",
+                     .kind = BOB_OPT_CHOICE,
+                     .to = to,
+                     .choices = "relative|absolute",
+                     .bad = "--gear must be relative or absolute (is '{v}')"};
+}
+
+bob_opt bob_run_opt_theta_origin(int *to)
+{
+    return (bob_opt){.name = "--theta-origin",
+                     .kind = BOB_OPT_CHOICE,
+                     .to = to,
+                     .choices = "top|horizontal",
+                     .bad = "--theta-origin must be top or horizontal (is '{v}')"};
+}
+
+bob_opt bob_run_opt_dt(double *to, int *given)
+{
+    return (bob_opt){.name = "--dt",
+                     .kind = BOB_OPT_NUMBER,
+                     .to = to,
+                     .lo = BOB_MIN_DT,
+                     .hi = BOB_MAX_DT,
+                     .given = given,
+                     .bad = "--dt must be a number in [{lo}, {hi}] s (is '{v}')"};
+}
+
 static int run_backend(void *ctx, const char *name, const char *v)
 {
     bob_run_opts *o = ctx;
@@ -191,16 +220,8 @@ int bob_run_opts_parse(bob_run_opts *o, int argc, char **argv, int *i, int *stat
          .to = &o->legs,
          .choices = "fixed|moving",
          .bad = "--legs must be fixed or moving (is '{v}')"},
-        {.name = "--gear",
-         .kind = BOB_OPT_CHOICE,
-         .to = &o->gear,
-         .choices = "relative|absolute",
-         .bad = "--gear must be relative or absolute (is '{v}')"},
-        {.name = "--theta-origin",
-         .kind = BOB_OPT_CHOICE,
-         .to = &o->theta_origin,
-         .choices = "top|horizontal",
-         .bad = "--theta-origin must be top or horizontal (is '{v}')"},
+        bob_run_opt_gear(&o->gear),
+        bob_run_opt_theta_origin(&o->theta_origin),
         {.name = "--cadence",
          .kind = BOB_OPT_NUMBER,
          .to = &o->cadence,
@@ -233,12 +254,7 @@ int bob_run_opts_parse(bob_run_opts *o, int argc, char **argv, int *i, int *stat
          .hi = BOB_MAX_DURATION,
          .given = &o->duration_given,
          .bad = "--duration must be a number in (0, {hi}] s (is '{v}')"},
-        {.name = "--dt",
-         .kind = BOB_OPT_NUMBER,
-         .to = &o->dt,
-         .lo = BOB_MIN_DT,
-         .hi = BOB_MAX_DT,
-         .bad = "--dt must be a number in [{lo}, {hi}] s (is '{v}')"},
+        bob_run_opt_dt(&o->dt, NULL),
         {.name = "--backend", .kind = BOB_OPT_CUSTOM, .custom = run_backend, .ctx = o},
         {.name = "--start", .kind = BOB_OPT_CUSTOM, .custom = run_start, .ctx = o},
         {.name = "--steady-tol",

@@ -8,6 +8,7 @@
 #define BOB_RUN_OPTS_H
 
 #include "model_file.h"
+#include "opt_table.h"
 #include "run.h"
 
 #include <stdio.h>
@@ -54,6 +55,13 @@ typedef struct bob_run_opts {
     const char *command;    /* the command's name, for the refusal */
     const char *unused_why; /* why, e.g. "it runs nothing: it draws the static equilibrium" */
 } bob_run_opts;
+
+/* Entries of an option table (opt_table.h) that every command taking them shares: --gear
+ * relative|absolute and --theta-origin top|horizontal (0 or 1 into *to), --dt S (s, in
+ * [BOB_MIN_DT, BOB_MAX_DT]; *given set when seen, may be NULL). */
+bob_opt bob_run_opt_gear(int *to);
+bob_opt bob_run_opt_theta_origin(int *to);
+bob_opt bob_run_opt_dt(double *to, int *given);
 
 /* Defaults: everything as the model file says. */
 void bob_run_opts_init(bob_run_opts *o);

@@ -180,19 +180,9 @@ int bob_cmd_uq(int argc, char **argv)
     /* uq's own options; the others are the run options (run_opts.h) */
     const bob_opt table[] = {
         {.name = "--vary", .kind = BOB_OPT_CUSTOM, .custom = uq_vary, .ctx = &q},
-        {.name = "--samples",
-         .kind = BOB_OPT_LONG,
-         .to = &samples,
-         .lo = 2,
-         .hi = 1e7,
-         .bad = "--samples must be a whole number from 2 to 10000000 (is '{v}')"},
-        {.name = "--design", .kind = BOB_OPT_CUSTOM, .custom = bob_ens_cli_design, .ctx = &design},
-        {.name = "--seed",
-         .kind = BOB_OPT_LONG,
-         .to = &seed_value,
-         .lo = 0,
-         .hi = 4294967295.0,
-         .bad = "--seed must be a whole number from 0 to 4294967295 (is '{v}')"},
+        bob_ens_cli_samples_opt(&samples, 2),
+        bob_ens_cli_design_opt(&design),
+        bob_ens_cli_seed_opt(&seed_value),
         {.name = "--csv", .kind = BOB_OPT_TEXT, .to = &csv},
         {.name = "--plot", .kind = BOB_OPT_TEXT, .to = &plot},
     };

@@ -15,6 +15,7 @@
  * equilibrium, 7 output error, 130 / 143 interrupted by SIGINT / SIGTERM).
  */
 #include "cli.h"
+#include "opt_table.h"
 #include "ensemble.h"
 #include "excitation_out.h"
 #include "outfile.h"
@@ -511,39 +512,58 @@ static void q_name(const bob_model *m, int at, char *out, size_t size)
         snprintf(out, size, "%s", m->coords[at - 2 * m->npoints].name);
 }
 
+/* modes --frf FROM:TO:N (rpm) */
+typedef struct frf_range {
+    double from, to;
+    int n;
+} frf_range;
+
+static int frf_value(void *ctx, const char *name, const char *v)
+{
+    (void)name;
+    frf_range *r = ctx;
+    char tail[64];
+    double count;
+    if (sscanf(v, "%lf:%lf:%lf%63s", &r->from, &r->to, &count, tail) != 3 || !(r->from > 0) ||
+        !(r->to > r->from) || r->to > 300 || count != floor(count) || count < 2 || count > 10000)
+        return bob_cli_fail(2,
+                            "--frf takes FROM:TO:N rpm with 0 < FROM < TO <= 300 and "
+                            "2 <= N <= 10000 (is '%s')",
+                            v);
+    r->n = (int)count;
+    return 0;
+}
+
 static int cmd_modes(int argc, char **argv)
 {
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest) return BOB_ERR_INTERNAL;
-    int nrest = 0, nfrf = 0;
-    double from = 0, to = 0;
+    int nrest = 0, opt_st = 0;
+    frf_range frf = {0, 0, 0};
     const char *plot = NULL;
+    /* modes' own options, when a value follows (else they are the run options') */
+    const bob_opt table[] = {
+        {.name = "--frf", .kind = BOB_OPT_CUSTOM, .custom = frf_value, .ctx = &frf},
+        {.name = "--plot", .kind = BOB_OPT_TEXT, .to = &plot},
+    };
     for (int i = 0; i < argc; i++) {
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             usage_modes(stdout);
             free(rest);
             return 0;
-        } else if (v && strcmp(argv[i], "--frf") == 0) {
-            char tail[64];
-            double count;
-            if (sscanf(v, "%lf:%lf:%lf%63s", &from, &to, &count, tail) != 3 || !(from > 0) ||
-                !(to > from) || to > 300 || count != floor(count) || count < 2 || count > 10000) {
+        } else if (v && bob_opt_parse(table, (int)(sizeof table / sizeof table[0]), argc, argv, &i,
+                                      &opt_st)) {
+            if (opt_st) {
                 free(rest);
-                return bob_cli_fail(2,
-                                    "--frf takes FROM:TO:N rpm with 0 < FROM < TO <= 300 and "
-                                    "2 <= N <= 10000 (is '%s')",
-                                    v);
+                return opt_st;
             }
-            nfrf = (int)count;
-            i++;
-        } else if (v && strcmp(argv[i], "--plot") == 0) {
-            plot = v;
-            i++;
         } else {
             rest[nrest++] = argv[i];
         }
     }
+    double from = frf.from, to = frf.to;
+    int nfrf = frf.n;
     cli c;
     int st = parse_run_options(nrest, rest, &c, "modes", BOB_RO_NO_RUN,
                                "the modes are the linear analysis about static equilibrium on the "
@@ -786,20 +806,28 @@ static int cmd_sensitivity(int argc, char **argv)
 {
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest) return BOB_ERR_INTERNAL;
-    int nrest = 0;
+    int nrest = 0, opt_st = 0;
     double h = 0.01;
+    /* sensitivity's own option, when a value follows (else it is the run options') */
+    const bob_opt table[] = {
+        {.name = "--rel",
+         .kind = BOB_OPT_NUMBER,
+         .to = &h,
+         .lo = 1e-6,
+         .hi = 0.2,
+         .bad = "--rel must be a number in (0, 0.2] (is '{v}')"},
+    };
     for (int i = 0; i < argc; i++) {
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             usage_sensitivity(stdout);
             free(rest);
             return 0;
-        } else if (v && strcmp(argv[i], "--rel") == 0) {
-            if (bob_cli_number(v, 1e-6, 0.2, &h)) {
+        } else if (v && bob_opt_parse(table, 1, argc, argv, &i, &opt_st)) {
+            if (opt_st) {
                 free(rest);
-                return bob_cli_fail(2, "--rel must be a number in (0, 0.2] (is '%s')", v);
+                return opt_st;
             }
-            i++;
         } else {
             rest[nrest++] = argv[i];
         }

@@ -77,8 +77,8 @@ void bob_ens_cli_report(const char *command, const bob_ens_result *r, int quiet)
             "%.2f s: %.2f ms a task (%.2f ms CPU), time in tasks %.1f %% (gather %.3f s)\n",
             command, r->done, r->ntasks, r->failed, r->resumed ? ", some resumed" : "", ran,
             r->ranks, r->ranks == 1 ? "" : "s", r->wall_seconds,
-            ran > 0 ? 1e3 * r->busy_seconds / ran : 0.0, ran > 0 ? 1e3 * r->cpu_seconds / ran : 0.0,
-            100 * eff, r->gather_seconds);
+            ran > 0 ? 1e3 * r->busy_seconds / ran : 0.0,
+            ran > 0 ? 1e3 * r->cpu_seconds / ran : 0.0, 100 * eff, r->gather_seconds);
     if (r->resumed)
         fprintf(stderr, "bobsim %s: %ld tasks read from the checkpoint\n", command, r->resumed);
 }

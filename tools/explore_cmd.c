@@ -25,15 +25,14 @@
 
 static void usage_explore(FILE *to)
 {
-    fprintf(to,
-            "usage: bobsim explore MODEL --samples N [options]\n"
-            "Samples the design variables of MODEL (as optimize: the parameters marked\n"
-            "`design: true`, or --vars) quasi-randomly within their bounds and evaluates\n"
-            "each design with the optimizer's constraints and objective. Runs on every MPI\n"
-            "rank when started by mpirun or srun, with the same output. Options:\n"
-            "  --samples N           designs to evaluate (1 to 10000000)\n"
-            "  --design sobol|halton|lhs   the sample design (default sobol; GSL)\n"
-            "  --seed S              the Latin hypercube's seed (default 1)\n"
+    fprintf(to, "usage: bobsim explore MODEL --samples N [options]\n"
+                "Samples the design variables of MODEL (as optimize: the parameters marked\n"
+                "`design: true`, or --vars) quasi-randomly within their bounds and evaluates\n"
+                "each design with the optimizer's constraints and objective. Runs on every MPI\n"
+                "rank when started by mpirun or srun, with the same output. Options:\n"
+                "  --samples N           designs to evaluate (1 to 10000000)\n"
+                "  --design sobol|halton|lhs   the sample design (default sobol; GSL)\n"
+                "  --seed S              the Latin hypercube's seed (default 1)\n"
             "  --no-screen           simulate every design; by default a design that already\n"
             "                        violates a constraint of the stroke sweep or the mass is\n"
             "                        not simulated (its power and the run's constraints empty)\n");

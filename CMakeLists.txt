@@ -92,7 +92,60 @@ if(BOB_MUJOCO_ABSENT)
   message(STATUS "bobsim engines: mujoco is left out and its tests skip: ${BOB_MUJOCO_ABSENT}")
 endif()
 
+# LAPACK in the programs. Debian's shared liblapack.so.3 is linked with BIND_NOW and pulls
+# libblas, libgfortran and libquadmath: the dynamic loader resolves several thousand of
+# their symbols before main, about 3.4 M instructions of every bobsim process (an empty
+# program linked with -llapacke, under callgrind; docs/performance.md, "Startup"). The
+# programs built here (tools, tests) link the static archives of the same Debian packages
+# instead (liblapacke-dev, liblapack-dev, libblas-dev; libgfortran.a comes with the
+# gfortran that libopenmpi-dev installs): the linker keeps the few routines bobsim calls
+# (dgelsd, dgeev, dgesv, ...), resolved at link time. The shared libbobsim keeps the shared
+# LAPACK. Without the archives (or with -DBOB_STATIC_LAPACK=OFF) the programs link it
+# dynamically as before.
+option(BOB_STATIC_LAPACK "Link LAPACK statically into the programs when its archives are found" ON)
+set(BOB_PROGRAM_LAPACK PkgConfig::LAPACKE)
+if(BOB_STATIC_LAPACK AND NOT BOB_SANITIZE)
+  find_library(BOB_LAPACKE_ARCHIVE NAMES liblapacke.a)
+  find_library(BOB_LAPACK_ARCHIVE NAMES liblapack.a)
+  find_library(BOB_BLAS_ARCHIVE NAMES libblas.a)
+  set(_bob_fortran_archives)
+  foreach(_a libgfortran.a libquadmath.a)
+    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=${_a}
+                    OUTPUT_VARIABLE _p OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(IS_ABSOLUTE "${_p}" AND EXISTS "${_p}")
+      list(APPEND _bob_fortran_archives "${_p}")
+    endif()
+  endforeach()
+  list(LENGTH _bob_fortran_archives _bob_nfortran)
+  if(BOB_LAPACKE_ARCHIVE AND BOB_LAPACK_ARCHIVE AND BOB_BLAS_ARCHIVE AND _bob_nfortran EQUAL 2)
+    set(BOB_PROGRAM_LAPACK ${BOB_LAPACKE_ARCHIVE} ${BOB_LAPACK_ARCHIVE} ${BOB_BLAS_ARCHIVE}
+                           ${_bob_fortran_archives})
+    message(STATUS "LAPACK: static in the programs (${BOB_LAPACK_ARCHIVE})")
+  else()
+    message(STATUS "LAPACK: shared in the programs (static archives not found)")
+  endif()
+endif()
+# Every program and library records only the shared libraries it calls.
+add_link_options(LINKER:--as-needed)
+
 include(GNUInstallDirs)
+
+# The ODE and MuJoCo backends as modules loaded on first use (sim/engine_module.h): the
+# library and the programs do not link either engine, so that a process that uses one
+# engine only does not map and relocate the others' libraries at its start. The modules
+# are installed in LIBDIR/bobsim and, in the build tree, built into the same place below
+# the build directory. OFF: both engines linked into the library, as before (the sanitizer
+# build does so).
+option(BOB_ENGINE_MODULES "Build the ODE and MuJoCo backends as modules loaded on first use" ON)
+if(BOB_SANITIZE)
+  set(BOB_ENGINE_MODULES OFF)
+endif()
+set(BOB_MODULE_DIR_REL ${CMAKE_INSTALL_LIBDIR}/bobsim)
+set(BOB_ENGINE_LIBS PkgConfig::ODE ${BOB_MUJOCO_LIB} ${BOB_MPI_LIB})
+if(BOB_ENGINE_MODULES)
+  set(BOB_ENGINE_LIBS)
+  message(STATUS "bobsim engines: ODE and MuJoCo (when built) as modules in ${BOB_MODULE_DIR_REL}")
+endif()
 
 # The library: the sources of sim/ (the model, the solvers and backends, the bike's
 # geometry) and optim/ (NLopt), compiled once and linked as a shared library with a
@@ -105,8 +158,8 @@ target_include_directories(bobsim_obj
          $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${PROJECT_SOURCE_DIR}/sim ${KLU_INCLUDE_DIR})
 target_link_libraries(bobsim_obj PUBLIC PkgConfig::FYAML PkgConfig::LAPACKE ${KLU_LIBRARY}
-                                        PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
-                                        GSL::gsl ${BOB_MPI_LIB} m)
+                                        ${BOB_ENGINE_LIBS} NLopt::nlopt
+                                        GSL::gsl m)
 if(MPI_C_FOUND)
   target_compile_definitions(bobsim_obj PRIVATE BOB_HAVE_MPI=1)
 endif()
@@ -116,6 +169,13 @@ endif()
 # what bob_version and bob_mujoco_absent_reason report
 target_compile_definitions(bobsim_obj PRIVATE BOB_VERSION_TEXT="${PROJECT_VERSION}"
                                               BOB_MUJOCO_ABSENT_TEXT="${BOB_MUJOCO_ABSENT}")
+if(BOB_ENGINE_MODULES)
+  file(RELATIVE_PATH _bob_from_bindir "/p/${CMAKE_INSTALL_BINDIR}" "/p/${BOB_MODULE_DIR_REL}")
+  target_compile_definitions(bobsim_obj PRIVATE BOB_ENGINE_MODULES=1
+    BOB_MODULE_FROM_BINDIR="${_bob_from_bindir}" BOB_MODULE_FROM_LIBDIR="bobsim"
+    BOB_MODULE_FROM_BUILDROOT="${BOB_MODULE_DIR_REL}"
+    BOB_MODULE_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/bobsim")
+endif()
 add_subdirectory(sim)
 add_subdirectory(optim)
 add_subdirectory(bike)
@@ -133,11 +193,66 @@ foreach(lib bobsim bobsim_static)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
 target_link_libraries(bobsim PRIVATE PkgConfig::FYAML PkgConfig::LAPACKE ${KLU_LIBRARY}
-                                     PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
-                                     GSL::gsl ${BOB_MPI_LIB} m)
-target_link_libraries(bobsim_static PUBLIC PkgConfig::FYAML PkgConfig::LAPACKE ${KLU_LIBRARY}
-                                           PkgConfig::ODE NLopt::nlopt ${BOB_MUJOCO_LIB}
-                                           GSL::gsl ${BOB_MPI_LIB} m)
+                                     ${BOB_ENGINE_LIBS} NLopt::nlopt
+                                     GSL::gsl m)
+target_link_libraries(bobsim_static PUBLIC PkgConfig::FYAML ${BOB_PROGRAM_LAPACK} ${KLU_LIBRARY}
+                                           ${BOB_ENGINE_LIBS} NLopt::nlopt
+                                           GSL::gsl m)
+if(BOB_ENGINE_MODULES)
+  # A module calls back into the library (the model, the force elements, the messages): a
+  # program linked with the static library exports the library's names for it.
+  # The whole archive, so that what only a module calls (bob_backend_inertia, ...) is there.
+  file(WRITE ${PROJECT_BINARY_DIR}/bobsim_exports.list "{ bob_*; };\n")
+  target_link_options(bobsim_static INTERFACE
+    "LINKER:--dynamic-list=${PROJECT_BINARY_DIR}/bobsim_exports.list"
+    "LINKER:--whole-archive" "$<TARGET_FILE:bobsim_static>" "LINKER:--no-whole-archive")
+  # the modules: the backend's source, the entry (sim/engine_entry.c), the engine
+  set(_bob_modules ode)
+  set(_bob_module_src_ode sim/ode_backend.c sim/engine_entry.c)
+  if(mujoco_FOUND)
+    list(APPEND _bob_modules mujoco)
+    set(_bob_module_src_mujoco sim/mujoco_backend.c sim/engine_entry.c)
+  endif()
+  if(MPI_C_FOUND)
+    list(APPEND _bob_modules mpi)
+    set(_bob_module_src_mpi ensemble/mpi_module.c)
+  endif()
+  foreach(_e IN LISTS _bob_modules)
+    add_library(bobsim_${_e} MODULE ${_bob_module_src_${_e}})
+    string(TOUPPER ${_e} _E)
+    file(WRITE ${PROJECT_BINARY_DIR}/bobsim_${_e}.map
+         "{ global: bob_engine_entry_${_e}; local: *; };\n")
+    set_target_properties(bobsim_${_e} PROPERTIES PREFIX "" OUTPUT_NAME bobsim-${_e}
+      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${BOB_MODULE_DIR_REL}
+      LINK_DEPENDS ${PROJECT_BINARY_DIR}/bobsim_${_e}.map)
+    target_include_directories(bobsim_${_e} PRIVATE ${PROJECT_SOURCE_DIR}/include/bobsim
+                               ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/sim)
+    target_compile_definitions(bobsim_${_e} PRIVATE BOB_MODULE_${_E}=1
+                               BOB_VERSION_TEXT="${PROJECT_VERSION}")
+    target_link_options(bobsim_${_e} PRIVATE
+      "LINKER:--version-script=${PROJECT_BINARY_DIR}/bobsim_${_e}.map")
+    install(TARGETS bobsim_${_e} LIBRARY DESTINATION ${BOB_MODULE_DIR_REL})
+  endforeach()
+  target_link_libraries(bobsim_ode PRIVATE PkgConfig::ODE m)
+  if(mujoco_FOUND)
+    target_compile_definitions(bobsim_mujoco PRIVATE BOB_HAVE_MUJOCO=1)
+    target_link_libraries(bobsim_mujoco PRIVATE mujoco::mujoco m)
+  endif()
+  if(MPI_C_FOUND)
+    target_link_libraries(bobsim_mpi PRIVATE MPI::MPI_C)
+  endif()
+  # the library and the programs need their modules built beside them
+  foreach(_e IN LISTS _bob_modules)
+    add_dependencies(bobsim bobsim_${_e})
+    add_dependencies(bobsim_static bobsim_${_e})
+  endforeach()
+  set(BOB_PC_ENGINE_REQUIRES)
+  set(BOB_PC_ENGINE_LIBS -rdynamic)
+  set(BOB_MPI_PC_REQUIRES)
+else()
+  set(BOB_PC_ENGINE_REQUIRES ode)
+  set(BOB_PC_ENGINE_LIBS ${BOB_MUJOCO_PC_LIBS})
+endif()
 # the names the tools and tests link (the static library, its internal headers too)
 add_library(bobsim_core INTERFACE)
 target_link_libraries(bobsim_core INTERFACE bobsim_static)

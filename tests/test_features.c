@@ -39,9 +39,12 @@
 
 /* Newton iterations recorded on the reference cases (within 2: a wrong tangent or penalty
  * moves them by 5 to thousands; the single pivot's re-recorded on its re-identified bike,
- * bobsim 0.3) */
-#define ALI3P_RECORDED_ITERATIONS 3490L
-#define ALI3P4_RECORDED_ITERATIONS 1575L
+ * bobsim 0.3, and again when the assembly's minimum-norm corrections came from a Cholesky
+ * factorization instead of an SVD: the equilibrium then moved by one rounding unit,
+ * 4.4e-16 m, and the counts from 3490 and 1575, as a stopping test met at its threshold in
+ * a few steps is on either side of it) */
+#define ALI3P_RECORDED_ITERATIONS 3515L
+#define ALI3P4_RECORDED_ITERATIONS 1580L
 #define ALI3P_A02_RECORDED_ITERATIONS 6854L
 
 /* Loads model text written to a temporary file. */

@@ -173,6 +173,53 @@ static void compare(const path_case *c, int hold, int steady)
     bob_model_free(m);
 }
 
+/* The assembly and the statics on both paths. Each Gauss-Newton correction of the
+ * assembly is the minimum-norm one, by SVD on the reference path and by the Cholesky
+ * factors of J J^T on the fast one (the SVD where J is nearly rank deficient, as at the
+ * four-bar's drawing): mathematically the same step from the same drawing, so the
+ * assembled and the static configurations must agree to rounding (1e-13 m; both are
+ * solved to 1e-12 in the constraints). Any other solution of the underdetermined step
+ * (a particular instead of the minimum-norm one) lands elsewhere on the constraint
+ * manifold, millimetres away. */
+static void compare_assembly(const char *path, int hold)
+{
+    bob_initial a[2], e[2];
+    bob_status sa[2], se[2];
+    for (int p = 0; p < 2; p++) {
+        bob_model *m = test_load(path, hold, NULL, 0);
+        bob_error err = {0};
+        bob_natural_set_path(p ? BOB_PATH_FAST : BOB_PATH_REFERENCE);
+        sa[p] = bob_natural_assemble(m, &a[p], &err);
+        se[p] = m->nsprings ? bob_natural_equilibrium(m, &e[p], &err) : BOB_ERR_INPUT;
+        bob_model_free(m);
+    }
+    bob_natural_set_path(BOB_PATH_FAST);
+    CHECK(sa[0] == BOB_OK && sa[1] == BOB_OK, "%s hold %d: assembly %d / %d", path, hold, sa[0],
+          sa[1]);
+    CHECK(se[0] == se[1], "%s hold %d: statics %d / %d", path, hold, se[0], se[1]);
+    double da = 0, de = 0;
+    if (sa[0] == BOB_OK && sa[1] == BOB_OK) {
+        for (int k = 0; k < a[0].nq; k++)
+            da = fmax(da, fabs(a[0].q[k] - a[1].q[k]));
+        char what[256];
+        snprintf(what, sizeof what, "%s hold %d: assembled coordinates (m, rad)", path, hold);
+        CHECK_NEAR(da, 0.0, 1e-13, what);
+    }
+    if (se[0] == BOB_OK && se[1] == BOB_OK) {
+        for (int k = 0; k < e[0].nq; k++)
+            de = fmax(de, fabs(e[0].q[k] - e[1].q[k]));
+        char what[256];
+        snprintf(what, sizeof what, "%s hold %d: static equilibrium (m, rad)", path, hold);
+        CHECK_NEAR(de, 0.0, 1e-13, what);
+    }
+    printf("%-44s hold %2d: assembly fast - reference %.2e m, statics %.2e m\n", path, hold, da,
+           de);
+    for (int p = 0; p < 2; p++) {
+        if (sa[p] == BOB_OK) bob_initial_free(&a[p]);
+        if (se[p] == BOB_OK) bob_initial_free(&e[p]);
+    }
+}
+
 /* The IFToMM problems at their own steps (bobsim benchmark): the same correct digits
  * against the published solutions on both paths. Andrews' mechanism (A03, 1e-5 s, stiff
  * springs) is compared this way and not by its motion: there the step's own error is only
@@ -214,6 +261,7 @@ int main(void)
         bob_model *m = test_load(cases[i].path, -1, NULL, 0);
         int turning = m->ndrivers > 0 && m->drivers[0].speed != 0;
         bob_model_free(m);
+        compare_assembly(cases[i].path, -1);
         compare(&cases[i], -1, 0); /* as the file says (the bikes: legs held) */
         if (turning) {
             compare(&cases[i], 0, 0);  /* the driver moving: the bikes' moving legs */

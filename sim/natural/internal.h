@@ -51,7 +51,9 @@
  * order while it stays well conditioned, either through a compiled pivot-free LU on that
  * order (fixed_lu.c, the default) or through klu_refactor (the reference path,
  * bob_natural_set_path); the rest is LAPACK (QR with column pivoting for rank and
- * partition, least squares for the assembly, small dense solves).
+ * partition, least squares for the assembly where its Jacobian is nearly rank deficient,
+ * small dense solves); the assembly's minimum-norm corrections otherwise come from a
+ * Cholesky factorization of J J^T on the fast path (position.c).
  */
 
 #include "natural.h"

@@ -159,17 +159,86 @@ void nat_mass_times(const nat *s, const double *x, double *y)
 
 /* ---- assembly and statics ------------------------------------------------------------- */
 
+/* The minimum-norm correction dq = J^T (J J^T)^-1 (-phi) of a Gauss-Newton step on
+ * phi(q) = 0, J = dphi/dq (nr x n, column-major, ~4 non-zeros a row), by a dense Cholesky
+ * factorization of the nr x nr Gram matrix G = J J^T formed from J's non-zeros. It is the
+ * least-squares solution that LAPACK's dgelsd computes by SVD when J has full row rank,
+ * at a twentieth of the cost (a 39 x 40 Jacobian: G's Cholesky is ~10 k multiply-adds,
+ * dgelsd ~2 M instructions). Returns 0, leaving dq unset, when J is rank deficient or
+ * nearly so: a Cholesky pivot below 1e-12 of G's largest diagonal entry (J's condition
+ * number above ~1e6, where forming G would lose more than ~1e-4 of the correction); the
+ * caller then takes the SVD. G is nr x (nr + 1) of workspace. */
+static int min_norm_step(int nr, int n, const double *J, const double *phi, double *G, double *dq)
+{
+    memset(G, 0, sizeof *G * (size_t)nr * nr);
+    for (int c = 0; c < n; c++) { /* G += J(:, c) J(:, c)^T over the column's non-zeros */
+        const double *col = J + (size_t)c * nr;
+        int rows[64], k = 0;
+        for (int r = 0; r < nr; r++)
+            if (col[r] != 0) {
+                if (k == 64) return 0; /* a denser column than constraints make: the SVD */
+                rows[k++] = r;
+            }
+        for (int a = 0; a < k; a++)
+            for (int b = 0; b <= a; b++)
+                G[rows[a] + (size_t)rows[b] * nr] += col[rows[a]] * col[rows[b]];
+    }
+    double top = 0;
+    for (int r = 0; r < nr; r++)
+        top = fmax(top, G[r + (size_t)r * nr]);
+    if (!(top > 0)) return 0;
+    for (int k = 0; k < nr; k++) { /* G = L L^T in the lower triangle */
+        double d = G[k + (size_t)k * nr];
+        for (int j = 0; j < k; j++)
+            d -= G[k + (size_t)j * nr] * G[k + (size_t)j * nr];
+        if (!(d > 1e-12 * top)) return 0;
+        double l = sqrt(d);
+        G[k + (size_t)k * nr] = l;
+        for (int i = k + 1; i < nr; i++) {
+            double v = G[i + (size_t)k * nr];
+            for (int j = 0; j < k; j++)
+                v -= G[i + (size_t)j * nr] * G[k + (size_t)j * nr];
+            G[i + (size_t)k * nr] = v / l;
+        }
+    }
+    double *y = G + (size_t)nr * nr;
+    for (int i = 0; i < nr; i++) { /* L y = -phi */
+        double v = -phi[i];
+        for (int j = 0; j < i; j++)
+            v -= G[i + (size_t)j * nr] * y[j];
+        y[i] = v / G[i + (size_t)i * nr];
+    }
+    for (int i = nr - 1; i >= 0; i--) { /* L^T y = y */
+        double v = y[i];
+        for (int j = i + 1; j < nr; j++)
+            v -= G[j + (size_t)i * nr] * y[j];
+        y[i] = v / G[i + (size_t)i * nr];
+    }
+    for (int c = 0; c < n; c++) { /* dq = J^T y */
+        const double *col = J + (size_t)c * nr;
+        double v = 0;
+        for (int r = 0; r < nr; r++)
+            if (col[r] != 0) v += col[r] * y[r];
+        dq[c] = v;
+    }
+    return 1;
+}
+
 /* Nearest consistent configuration to s->q at s->t: Gauss-Newton with minimum-norm
- * corrections (LAPACK least squares by SVD), all coordinates free. */
+ * corrections, all coordinates free. The reference path takes each correction from LAPACK's
+ * least squares by SVD (dgelsd); the fast path from the Gram matrix's Cholesky factors
+ * (min_norm_step), the same correction when the Jacobian has full row rank, and the SVD
+ * otherwise. */
 bob_status nat_assemble(nat *s, bob_error *err)
 {
     int n = s->n, nr = s->nr;
     double *A = malloc(sizeof *A * (size_t)nr * n + sizeof *A);
     double *b = calloc((size_t)(n > nr ? n : nr) + 1, sizeof *b);
     double *sv = malloc(sizeof *sv * (size_t)(n < nr ? n : nr) + sizeof *sv);
+    double *G = s->fast ? malloc(sizeof *G * (size_t)nr * (nr + 1) + sizeof *G) : NULL;
     bob_status st = BOB_ERR_ASSEMBLY;
     double prev = INFINITY;
-    for (int it = 0; A && b && sv && it < 60; it++) {
+    for (int it = 0; A && b && sv && (G || !s->fast) && it < 60; it++) {
         nat_sys_eval(s->sys, s->q, NULL, s->t, s->phi, s->jac, NULL, NULL);
         double res = nat_max_abs(s->phi, nr);
         if (!isfinite(res)) break;
@@ -179,6 +248,11 @@ bob_status nat_assemble(nat *s, bob_error *err)
         }
         if (it > 10 && res > 0.5 * prev) break; /* stalled: no consistent configuration */
         prev = res;
+        if (G && min_norm_step(nr, n, s->jac, s->phi, G, b)) {
+            for (int c = 0; c < n; c++)
+                s->q[c] += b[c];
+            continue;
+        }
         memcpy(A, s->jac, sizeof *A * (size_t)nr * n);
         for (int r = 0; r < nr; r++)
             b[r] = -s->phi[r];
@@ -202,6 +276,7 @@ bob_status nat_assemble(nat *s, bob_error *err)
     free(A);
     free(b);
     free(sv);
+    free(G);
     return st;
 }
 

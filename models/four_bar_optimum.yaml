@@ -1,7 +1,7 @@
 # optimum of models/four_bar.yaml, written by:
 #   bobsim optimize models/four_bar.yaml --out models/four_bar_optimum.yaml --quiet
 # (cobyla, NLOPT_MAXEVAL_REACHED, 300 evaluations; legs as the file says)
-# damper power 0.0474 W (initial 0.7463 W)
+# damper power 0.0474 W (initial 0.7462 W)
 # The four-bar (Horst-link) reference bike of bobsim (12 bodies, 18 points, 40 coordinates).
 #
 # The single-pivot reference bike (models/single_pivot.yaml) with its swing arm replaced by

@@ -418,6 +418,62 @@ static void linear_monodromy(const shoot_watch *w, double *phi)
     }
 }
 
+/* K, C at time tt (s): linear between the sampled tangents. */
+static void tangent_at(const shoot_watch *w, double tt, double *K, double *C)
+{
+    int f = w->f, nt = w->ntan, j = 0;
+    while (j < nt - 2 && w->t[j + 1] < tt)
+        j++;
+    double span = w->t[j + 1] - w->t[j], a = span > 0 ? (tt - w->t[j]) / span : 0.0;
+    a = fmin(1.0, fmax(0.0, a));
+    for (int e = 0; e < f * f; e++) {
+        K[e] = (1 - a) * w->K[j][e] + a * w->K[j + 1][e];
+        C[e] = (1 - a) * w->C[j][e] + a * w->C[j + 1][e];
+    }
+}
+
+/* The fast path's monodromy: that of the integrator's own period map, the trapezoidal
+ * rule's variational equation over the period's steps of h (s),
+ *   dz1 = dz0 + h dz0' + h^2/4 (da0 + da1),  dz1' = dz0' + h/2 (da0 + da1),
+ *   da = K dz + C dz'  (K, C between the sampled tangents),
+ * one 2f x 2f solve a step. The continuous system's monodromy (linear_monodromy) differs
+ * from the discrete map's by the rule's error, ~(w h)^2 / 12 of it; Newton with it then
+ * converges linearly at that rate (3e-3 on the bikes at 5 ms). */
+static void discrete_monodromy(const shoot_watch *w, int steps, double h, double *phi)
+{
+    int f = w->f, n = 2 * f;
+    memset(phi, 0, sizeof *phi * (size_t)n * n);
+    for (int k = 0; k < n; k++)
+        phi[k + k * n] = 1.0;
+    double K0[64], C0[64], K1[64], C1[64];
+    tangent_at(w, w->t[0], K0, C0);
+    for (int st = 0; st < steps; st++) {
+        tangent_at(w, w->t[0] + (st + 1) * h, K1, C1);
+        double A[256], rhs[256];
+        int ipiv[16];
+        for (int c = 0; c < n; c++)
+            for (int r = 0; r < f; r++) {
+                double a0 = 0;
+                for (int b = 0; b < f; b++)
+                    a0 += K0[r + b * f] * phi[b + c * n] + C0[r + b * f] * phi[f + b + c * n];
+                rhs[r + c * n] = phi[r + c * n] + h * phi[f + r + c * n] + h * h / 4 * a0;
+                rhs[f + r + c * n] = phi[f + r + c * n] + h / 2 * a0;
+            }
+        for (int r = 0; r < f; r++)
+            for (int b = 0; b < f; b++) {
+                double id = r == b ? 1.0 : 0.0;
+                A[r + b * n] = id - h * h / 4 * K1[r + b * f];
+                A[r + (f + b) * n] = -h * h / 4 * C1[r + b * f];
+                A[f + r + b * n] = -h / 2 * K1[r + b * f];
+                A[f + r + (f + b) * n] = id - h / 2 * C1[r + b * f];
+            }
+        if (LAPACKE_dgesv(LAPACK_COL_MAJOR, n, n, A, n, ipiv, rhs, n) != 0) return;
+        memcpy(phi, rhs, sizeof *phi * (size_t)n * n);
+        memcpy(K0, K1, sizeof K0);
+        memcpy(C0, C1, sizeof C0);
+    }
+}
+
 /* K = dz''/dz and C = dz''/dz' at (z, z', t) by central differences. */
 static bob_status tangent_of(bob_reduced *r, const double *x, double t, double *K, double *C)
 {
@@ -443,6 +499,65 @@ static bob_status tangent_of(bob_reduced *r, const double *x, double t, double *
 
 static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_run *out,
                                   bob_error *err);
+
+#define LINEAR_SAMPLES 24 /* forcing samples over a period for the linear start: harmonics 0-11 */
+
+/* The fast path's start of the shooting: the periodic response of the reduced dynamics
+ * linearized about the static equilibrium x_eq = (z_eq, 0),
+ *   z'' = K (z - z_eq) + C z' + F(t),   F(t) = z''(z_eq, 0, t),
+ * with K, C the tangent at t = 0 (tangent_of) and the forcing F, the accelerations at the
+ * equilibrium's configuration as the driver turns (the torque's harmonics, the moving legs'
+ * inertia), sampled at LINEAR_SAMPLES times over the period T = 2 pi / omega. Harmonic
+ * balance on this linear system is exact harmonic by harmonic: with
+ * F = A_0 + sum_k (A_k cos k w t + B_k sin k w t), the response
+ * z = z_eq + Z_0 + sum_k (P_k cos k w t + Q_k sin k w t) has -K Z_0 = A_0 and
+ *   [-(k w)^2 - K, -k w C; k w C, -(k w)^2 - K] [P_k; Q_k] = [A_k; B_k],
+ * and the start is its value at t = 0: z = z_eq + Z_0 + sum P_k, z' = sum k w Q_k. The
+ * shooting's first period then runs near the periodic orbit instead of along the start
+ * transient from rest, so the monodromy sampled along it, and the Newton step it gives,
+ * are those of the orbit: on the bikes the second period meets the tolerance (from rest,
+ * the third). x (2f) receives the start; non-zero when the linear system is singular or
+ * an evaluation failed (the caller then starts from the equilibrium). */
+static int linear_start(bob_reduced *r, const double *xeq, double period, double *x)
+{
+    int f = bob_reduced_dim(r), n = 2 * f;
+    double K[64], C[64], F[LINEAR_SAMPLES][8];
+    if (tangent_of(r, xeq, 0.0, K, C) != BOB_OK) return 1;
+    for (int j = 0; j < LINEAR_SAMPLES; j++)
+        if (bob_reduced_accel(r, xeq, xeq + f, period * j / LINEAR_SAMPLES, F[j]) != BOB_OK)
+            return 1;
+    double w = 2 * M_PI / period;
+    for (int k = 0; k < n; k++)
+        x[k] = xeq[k];
+    for (int h = 0; h < LINEAR_SAMPLES / 2; h++) {
+        double rhs[16], A[256];
+        int ipiv[16], dim = h ? n : f;
+        memset(rhs, 0, sizeof rhs);
+        for (int j = 0; j < LINEAR_SAMPLES; j++) {
+            double ph = 2 * M_PI * h * j / LINEAR_SAMPLES, c = cos(ph), sn = sin(ph);
+            for (int q = 0; q < f; q++) {
+                rhs[q] += (h ? 2.0 : 1.0) / LINEAR_SAMPLES * F[j][q] * c;
+                if (h) rhs[f + q] += 2.0 / LINEAR_SAMPLES * F[j][q] * sn;
+            }
+        }
+        double kw = h * w;
+        for (int a = 0; a < dim; a++)
+            for (int b = 0; b < dim; b++) {
+                int ra = a % f, rb = b % f, ba = a / f, bb = b / f;
+                double v = ba == bb ? -K[ra + rb * f] - (ra == rb ? kw * kw : 0.0)
+                                    : (ba ? kw : -kw) * C[ra + rb * f];
+                A[a + b * dim] = v;
+            }
+        if (LAPACKE_dgesv(LAPACK_COL_MAJOR, dim, 1, A, dim, ipiv, rhs, dim) != 0) return 1;
+        for (int q = 0; q < f; q++) {
+            x[q] += rhs[q];
+            if (h) x[f + q] += kw * rhs[f + q];
+        }
+    }
+    for (int k = 0; k < n; k++)
+        if (!isfinite(x[k])) return 1;
+    return 0;
+}
 
 /* Records the projected state once, at the step `at`. */
 typedef struct period_mark {
@@ -575,16 +690,30 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
         return BOB_ERR_INPUT;
     }
     double period = 2 * M_PI / fabs(m->drivers[0].speed);
-    double x[16], px[16], g[16], xprev[16], gprev[16], B[256], phi[256];
+    double x[16], px[16], g[16], xprev[16], gprev[16], B[256], phi[256], xlin[16];
     bob_reduced_project(r, eq.pos, eq.vel, x, x + f);
-    (void)period;
+    /* the fast path starts from the linearized periodic response (linear_start), when it
+     * gives an assembled state; the reference, from the equilibrium */
+    int from_linear = bob_natural_path() == BOB_PATH_FAST && !opt->initial &&
+                      linear_start(tan, x, period, xlin) == 0;
     double t0 = now_seconds(), residual = INFINITY;
     long total_steps = 0;
     bob_solver_stats sum = {0};
     int it;
     for (it = 0; st == BOB_OK && it < opt->steady_max_periods; it++) {
         bob_initial_free(&out->initial);
-        if (it == 0) {
+        if (it == 0 && from_linear) {
+            st = bob_reduced_state(r, xlin, xlin + f, 0.0, &out->initial, err);
+            if (st == BOB_OK) {
+                memcpy(x, xlin, sizeof *x * (size_t)n);
+            } else if (st != BOB_ERR_INTERNAL) { /* does not assemble: from the equilibrium */
+                err->msg[0] = 0;
+                bob_reduced_free(r);
+                r = NULL;
+                if ((st = bob_reduced_new(m, &eq, BOB_LOADS_ALL, &r, err)) != BOB_OK) break;
+                st = bob_initial_copy(&eq, &out->initial);
+            }
+        } else if (it == 0) {
             st = bob_initial_copy(&eq, &out->initial);
         } else {
             /* a Newton step that leaves the assembled linkage (a bumper's stiffness, which
@@ -632,7 +761,10 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
                 w->ntan++;
             }
             if (st == BOB_OK) {
-                linear_monodromy(w, phi);
+                if (bob_natural_path() == BOB_PATH_FAST)
+                    discrete_monodromy(w, (int)steps, out->dt, phi);
+                else
+                    linear_monodromy(w, phi);
                 for (int a = 0; a < n * n; a++)
                     B[a] = phi[a] - (a % (n + 1) == 0 ? 1.0 : 0.0); /* d(P(x) - x)/dx */
             }

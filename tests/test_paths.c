@@ -68,12 +68,15 @@ static double rel(double a, double b)
     return s > 0 ? fabs(a - b) / s : 0.0;
 }
 
+static double steady_tol = 0; /* > 0: the shooting's tolerance for run_path (else the default) */
+
 static bob_status run_path(bob_model *m, const path_case *c, bob_solver_path path, int steady,
                            int hold, double dt_scale, bob_run *r)
 {
     bob_natural_set_path(path);
     bob_run_options o = bob_default_run_options();
     o.steady = steady;
+    if (steady_tol > 0) o.steady_tol = steady_tol;
     if (c->dt > 0) o.dt = c->dt;
     o.dt *= dt_scale;
     if (c->revolutions > 0) o.revolutions = c->revolutions;
@@ -109,6 +112,29 @@ static void compare(const path_case *c, int hold, int steady)
         return;
     }
     int np = m->npoints;
+    /* a periodic steady state: the fast path starts its shooting from the linearized
+     * response and stops after fewer periods, so its orbit is compared with the reference
+     * path's converged one (tolerance 1e-9) instead of with its orbit at the default
+     * tolerance. The shooting stops when the period map's residual is below the tolerance
+     * (1e-3 of the motion over the period), so its orbit is that close to the converged
+     * one: the shock's length and rate at every sample of the period within the tolerance
+     * times their range; the damper power within a tenth of the step's error (the
+     * shooting's error well below the integration's) and within 1e-3; the smallest wheel
+     * load and the gear reaction within 1e-3 */
+    bob_run conv;
+    int have_conv = 0, ref_periods = ref.steady_periods;
+    if (steady) {
+        steady_tol = 1e-9;
+        bob_status sc = run_path(m, c, BOB_PATH_REFERENCE, steady, hold, 1.0, &conv);
+        steady_tol = 0;
+        CHECK(sc == BOB_OK, "%s hold %d: the converged reference steady state failed", path, hold);
+        if (sc == BOB_OK) {
+            bob_run_free(&ref);
+            ref = conv;
+            have_conv = 1;
+        }
+    }
+    double share = have_conv ? 0.1 : 1e-3; /* of the step's error */
     /* the step's own error: the reference at half the step */
     bob_run half;
     double epos = INFINITY, evel = INFINITY, epow = INFINITY, eload = INFINITY, egear = INFINITY;
@@ -133,41 +159,67 @@ static void compare(const path_case *c, int hold, int steady)
     }
     double dpow = rel(fast.metrics.damper_power, ref.metrics.damper_power);
     char what[256];
-    snprintf(what, sizeof what, "%s hold %d steady %d: final positions (m)", path, hold, steady);
-    CHECK_NEAR(dpos, 0.0, fmax(1e-3 * epos, 1e-11), what);
-    snprintf(what, sizeof what, "%s hold %d steady %d: final velocities (m/s)", path, hold, steady);
-    CHECK_NEAR(dvel, 0.0, fmax(1e-3 * evel, 1e-9), what);
+    if (have_conv && fast.nsamples == ref.nsamples) {
+        double ds = 0, dsd = 0, slo = INFINITY, shi = -INFINITY, vlo = INFINITY, vhi = -INFINITY;
+        for (int i = 0; i < ref.nsamples; i++) {
+            ds = fmax(ds, fabs(fast.samples[i].s - ref.samples[i].s));
+            dsd = fmax(dsd, fabs(fast.samples[i].sd - ref.samples[i].sd));
+            slo = fmin(slo, ref.samples[i].s), shi = fmax(shi, ref.samples[i].s);
+            vlo = fmin(vlo, ref.samples[i].sd), vhi = fmax(vhi, ref.samples[i].sd);
+        }
+        double tol = bob_default_run_options().steady_tol;
+        snprintf(what, sizeof what, "%s hold %d: the shock's length over the period (m)", path,
+                 hold);
+        CHECK_NEAR(ds, 0.0, fmax(tol * (shi - slo), 1e-12), what);
+        snprintf(what, sizeof what, "%s hold %d: the shock's rate over the period (m/s)", path,
+                 hold);
+        CHECK_NEAR(dsd, 0.0, fmax(tol * (vhi - vlo), 1e-10), what);
+    } else {
+        CHECK(!have_conv, "%s hold %d: %d samples (fast) vs %d", path, hold, fast.nsamples,
+              ref.nsamples);
+        snprintf(what, sizeof what, "%s hold %d steady %d: final positions (m)", path, hold,
+                 steady);
+        CHECK_NEAR(dpos, 0.0, fmax(1e-3 * epos, 1e-11), what);
+        snprintf(what, sizeof what, "%s hold %d steady %d: final velocities (m/s)", path, hold,
+                 steady);
+        CHECK_NEAR(dvel, 0.0, fmax(1e-3 * evel, 1e-9), what);
+    }
     snprintf(what, sizeof what, "%s hold %d steady %d: damper power (relative)", path, hold,
              steady);
-    CHECK_NEAR(dpow, 0.0, fmax(1e-3 * epow, 1e-9), what);
+    CHECK_NEAR(dpow, 0.0, fmax(share * epow, 1e-9), what);
+    if (have_conv) CHECK_NEAR(dpow, 0.0, 1e-3, what);
     if (isfinite(ref.min_wheel_load)) { /* the multipliers: the transposed solve */
         snprintf(what, sizeof what, "%s hold %d steady %d: smallest wheel load (N)", path, hold,
                  steady);
         CHECK_NEAR(fast.min_wheel_load, ref.min_wheel_load,
-                   fmax(1e-3 * eload, 1e-9 * fabs(ref.min_wheel_load)), what);
+                   have_conv ? 1e-3 * fabs(ref.min_wheel_load)
+                             : fmax(1e-3 * eload, 1e-9 * fabs(ref.min_wheel_load)),
+                   what);
     }
     double gf = fast.samples[fast.nsamples - 1].gear_torque,
            gr = ref.samples[ref.nsamples - 1].gear_torque;
     if (isfinite(gr)) {
         snprintf(what, sizeof what, "%s hold %d steady %d: last gear reaction (N m)", path, hold,
                  steady);
-        CHECK_NEAR(gf, gr, fmax(1e-3 * egear, 1e-9 * fabs(gr)), what);
+        CHECK_NEAR(gf, gr, have_conv ? 1e-3 * fabs(gr) : fmax(1e-3 * egear, 1e-9 * fabs(gr)), what);
     }
     CHECK(fast.max_violation <= 1e-10 && ref.max_violation <= 1e-10,
           "%s hold %d steady %d: constraint violation %.3g (fast), %.3g (reference)", path, hold,
           steady, fast.max_violation, ref.max_violation);
     if (steady)
-        CHECK(fast.steady_periods == ref.steady_periods, "%s hold %d: %d periods vs %d", path, hold,
-              fast.steady_periods, ref.steady_periods);
-    /* with independent coordinates (f > 0), where the integrator iterates */
-    if (fast.stats.method == 1 && ref.stats.newton_iterations > ref.stats.steps)
+        CHECK(fast.steady_periods <= ref_periods, "%s hold %d: %d periods (fast) vs %d", path, hold,
+              fast.steady_periods, ref_periods);
+    /* with independent coordinates (f > 0), where the integrator iterates (a steady state's
+     * factorizations are those of its periods, compared above) */
+    if (!steady && fast.stats.method == 1 && ref.stats.newton_iterations > ref.stats.steps)
         CHECK(fast.stats.factorizations < ref.stats.factorizations,
               "%s hold %d steady %d: %ld factorizations (fast) vs %ld (reference)", path, hold,
               steady, fast.stats.factorizations, ref.stats.factorizations);
-    printf("%-44s hold %2d steady %d: fast - reference / step error: positions %.2e / %.2e m, "
-           "velocities %.2e / %.2e m/s, power %.2e / %.2e; factorizations %ld / %ld\n",
-           path, hold, steady, dpos, epos, dvel, evel, dpow, epow, fast.stats.factorizations,
-           ref.stats.factorizations);
+    printf("%-44s hold %2d steady %d: fast - reference%s / step error: positions %.2e / %.2e m, "
+           "velocities %.2e / %.2e m/s, power %.2e / %.2e; factorizations %ld / %ld; "
+           "periods %d / %d\n",
+           path, hold, steady, have_conv ? " (converged)" : "", dpos, epos, dvel, evel, dpow, epow,
+           fast.stats.factorizations, ref.stats.factorizations, fast.steady_periods, ref_periods);
     bob_run_free(&ref);
     bob_run_free(&fast);
     bob_model_free(m);

@@ -2,9 +2,12 @@
  *
  * Physics checked:
  * - the driven oscillator is linear, so its period map is affine and Newton with its
- *   monodromy converges in one step: the accepted state comes after 2 periods at the
- *   tolerance 1e-3 (one period for the Jacobian, one to confirm), 3 at 1e-6 (the
- *   monodromy is that of the continuous system, the period map the integrator's); the
+ *   monodromy converges in one step: from rest (the reference path) the accepted state
+ *   comes after 2 periods at the tolerance 1e-3 (one period for the Jacobian, one to
+ *   confirm), 3 at 1e-6 (the monodromy is that of the continuous system, the period map
+ *   the integrator's); from the linearized periodic response (the fast path), which is
+ *   then the exact periodic solution of the continuous system to the harmonics sampled,
+ *   after 1 and 2; the
  *   residual is below the tolerance, and it is what one more period from the accepted
  *   state gives (its change over the period against its range, recomputed here);
  * - on the single-pivot bike (nonlinear) the quasi-Newton iteration reaches 1e-8 in 4
@@ -97,21 +100,28 @@ static double recomputed_residual(const char *path, const bob_run *r)
     return residual;
 }
 
-static void newton_on_a_linear_map(void)
+static void newton_on_a_linear_map(bob_solver_path path)
 {
     const double tol[2] = {1e-3, 1e-6};
-    const int periods[2] = {2, 3};
+    /* from rest (the reference path): 2 and 3; from the linearized response (the fast
+     * path), which for this linear system is its periodic solution to the harmonics
+     * sampled: 1 and 2 */
+    const int periods[2][2] = {{1, 2}, {2, 3}};
     for (int k = 0; k < 2; k++) {
         bob_run r;
-        if (steady("tests/models/driven_oscillator.yaml", NULL, tol[k], &r) != BOB_OK) {
+        bob_natural_set_path(path);
+        bob_status st = steady("tests/models/driven_oscillator.yaml", NULL, tol[k], &r);
+        bob_natural_set_path(BOB_PATH_FAST);
+        if (st != BOB_OK) {
             CHECK(0, "the oscillator's steady state failed");
             continue;
         }
-        printf("oscillator, tolerance %g: %d periods, residual %.3g\n", tol[k], r.steady_periods,
+        int want = periods[path == BOB_PATH_REFERENCE][k];
+        printf("oscillator, %s path, tolerance %g: %d periods, residual %.3g\n",
+               path == BOB_PATH_REFERENCE ? "reference" : "fast", tol[k], r.steady_periods,
                r.steady_residual);
-        CHECK(r.steady_periods == periods[k],
-              "tolerance %g: %d periods (Newton on an affine map: %d)", tol[k], r.steady_periods,
-              periods[k]);
+        CHECK(r.steady_periods == want, "tolerance %g: %d periods (Newton on an affine map: %d)",
+              tol[k], r.steady_periods, want);
         CHECK(r.steady_residual <= tol[k], "residual %g above %g", r.steady_residual, tol[k]);
         CHECK(r.steady_residual > 0, "residual %g", r.steady_residual);
         double again = recomputed_residual("tests/models/driven_oscillator.yaml", &r);
@@ -337,7 +347,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: test_shooting PATH_TO_BOBSIM\n");
         return 2;
     }
-    newton_on_a_linear_map();
+    newton_on_a_linear_map(BOB_PATH_REFERENCE);
+    newton_on_a_linear_map(BOB_PATH_FAST);
     bike_periods();
     singular_fallback();
     every_engine();

@@ -14,7 +14,12 @@
  *   - the last state's point positions and velocities within 1e-3 e_h (with floors of
  *     1e-11 m and 1e-9 m/s for the fully driven mechanisms, whose motion is kinematic);
  *   - the damper power over the last revolution within 1e-3 of its e_h (floor 1e-9
- *     relative), and the periodic steady state's with the same number of periods;
+ *     relative);
+ *   - the periodic steady state, which the fast path starts from the linearized response
+ *     and reaches in fewer periods, against the reference path's converged orbit: the
+ *     shock's length and rate over the period within the shooting's tolerance of their
+ *     range, the damper power within 0.1 e_h and 1e-3, no more periods;
+ *   - the assembled and static configurations within 1e-13 (compare_assembly);
  *   - the smallest wheel load and the last gear reaction (the multipliers, from the
  *     transposed solve) likewise;
  *   - the constraints held to round-off (1e-10 m) on both;

@@ -57,7 +57,8 @@ void bob_bike_frame_local(const bob_model *m, const bob_bike_refs *r, const doub
     local[1] = -ps.s * dx + ps.c * dy;
 }
 
-/* One direction of a sweep: values[0] is the start (the sag length), then the targets. */
+/* One direction of a sweep: values[0] is the start (the sag length), then the targets;
+ * slot[k] is the place of values[k]'s results in the outputs, -1 for none. */
 static int sweep_half(const bob_model *m, const bob_bike_refs *r, const double *values, int n,
                       const int *slot, double *travel, int *ok, double *pos, double *rates,
                       bob_error *err)
@@ -77,6 +78,7 @@ static int sweep_half(const bob_model *m, const bob_bike_refs *r, const double *
     int done = 0;
     for (int k = 1; k < n; k++) {
         int j = slot[k];
+        if (j < 0) continue; /* a value passed on the way (bob_bike_sweep) */
         ok[j] = okb[k];
         if (!okb[k]) continue;
         done++;
@@ -114,16 +116,54 @@ int bob_bike_sweep(const bob_model *m, const bob_bike_refs *r, const double *s, 
         bob_error_set(err, m, NULL, "sweep: out of memory");
         return 0;
     }
-    int done = 0, cnt = 1;
+    int done = 0, up = 1, down = 0;
     values[0] = split;
     slot[0] = -1;
     for (int k = 0; k < n; k++)
         if (s[k] >= split) {
-            values[cnt] = s[k];
-            slot[cnt++] = k;
+            values[up] = s[k];
+            slot[up++] = k;
         }
-    if (cnt > 1) done += sweep_half(m, r, values, cnt, slot, travel, ok, pos, rates, err);
-    cnt = 1;
+    for (int k = 0; k < n; k++)
+        down += s[k] < split;
+    if (up > 1 && down > 0) {
+        /* both directions in one natural sweep, so that the linkage is assembled from its
+         * drawing once: out to the last value above the split, back through the same values
+         * to the split (on the branch it left) and on below it; when the way out stops
+         * short, the lower half runs on its own as before */
+        int total = 2 * up + down - 1;
+        double *all = malloc(sizeof *all * (size_t)total);
+        int *aslot = malloc(sizeof *aslot * (size_t)total), cnt = 0;
+        if (all && aslot) {
+            for (int k = 0; k < up; k++) /* split, then the values above it */
+                all[cnt] = values[k], aslot[cnt++] = slot[k];
+            for (int k = up - 2; k >= 1; k--) /* back, results unused */
+                all[cnt] = values[k], aslot[cnt++] = -1;
+            all[cnt] = split, aslot[cnt++] = -1;
+            for (int k = n - 1; k >= 0; k--)
+                if (s[k] < split) all[cnt] = s[k], aslot[cnt++] = k;
+            int got = sweep_half(m, r, all, cnt, aslot, travel, ok, pos, rates, err);
+            int whole = 1;
+            for (int k = 1; k < up; k++)
+                whole &= ok[slot[k]];
+            free(all);
+            free(aslot);
+            if (whole) {
+                free(values);
+                free(slot);
+                return got;
+            }
+            /* the way out stopped (nothing below the split was reached): keep the upper
+             * half's results, and sweep the lower half afresh */
+            done = got;
+            up = 1;
+        } else {
+            free(all);
+            free(aslot);
+        }
+    }
+    if (up > 1) done += sweep_half(m, r, values, up, slot, travel, ok, pos, rates, err);
+    int cnt = 1;
     for (int k = n - 1; k >= 0; k--)
         if (s[k] < split) {
             values[cnt] = s[k];

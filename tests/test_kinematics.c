@@ -22,6 +22,9 @@
  *   at the axle, its moment about the axle on the caliper's body) and the driving loads
  *   (chain pull and contact force in moment balance about the axle) do no work in the
  *   suspension's motion when the contact force lies along the anti-rise / anti-squat line.
+ * - one sweep of the stroke through the sag length (assembled once) against its two halves
+ *   swept separately: the same configurations to 1e-11 m, also when the upper half goes
+ *   beyond the linkage's reach.
  * Every expected value is analytic (a geometric construction done here); the printed
  * anti-squat and chain-growth figures of the reference bikes are reports, not checks.
  */
@@ -114,8 +117,8 @@ static void check_single_pivot(void)
         worst_kr = fmax(worst_kr, fabs(k[i].kickback_rate - rate / ch->ring_radius * 180 / M_PI));
     }
     CHECK(worst_gr < 1e-7 && worst_kr < 1e-4,
-          "pivot at the bottom bracket: growth rate off by %g, kickback rate by %g deg/m",
-          worst_gr, worst_kr);
+          "pivot at the bottom bracket: growth rate off by %g, kickback rate by %g deg/m", worst_gr,
+          worst_kr);
     bob_model_free(m);
 }
 
@@ -310,14 +313,14 @@ static void check_designer_pivot(void)
     frame_local_point(m, "frame", "E2", F);
     double worst_s = 0, worst_lr = 0, worst_slope = 0, worst_fw = 0, worst_kw = 0, kw_sag = 0;
     for (int i = 0; i < N; i++) {
-        double phi = atan2(k[i].axle[1] - P[1], k[i].axle[0] - P[0]) -
-                     atan2(R0[1] - P[1], R0[0] - P[0]);
+        double phi =
+            atan2(k[i].axle[1] - P[1], k[i].axle[0] - P[0]) - atan2(R0[1] - P[1], R0[0] - P[0]);
         double c = cos(phi), sn = sin(phi);
         double a[2] = {c * (R0[0] - P[0]) - sn * (R0[1] - P[1]),
                        sn * (R0[0] - P[0]) + c * (R0[1] - P[1])};
         double e[2] = {c * (E0[0] - P[0]) - sn * (E0[1] - P[1]),
                        sn * (E0[0] - P[0]) + c * (E0[1] - P[1])};
-        double y1 = a[0], y2 = -a[1];                 /* dy/dphi, d2y/dphi2 */
+        double y1 = a[0], y2 = -a[1]; /* dy/dphi, d2y/dphi2 */
         double E1[2] = {-e[1], e[0]}, E2[2] = {-e[0], -e[1]};
         double u[2] = {P[0] + e[0] - F[0], P[1] + e[1] - F[1]}, s = hypot(u[0], u[1]);
         double s1 = (u[0] * E1[0] + u[1] * E1[1]) / s;
@@ -346,8 +349,8 @@ static void check_designer_pivot(void)
     CHECK(worst_fw < 1e-6, "designer's pivot: wheel force off by %g (rel.)", worst_fw);
     CHECK(worst_kw < 1e-5, "designer's pivot: wheel rate off by %g (rel.)", worst_kw);
     /* the curves are not degenerate: the leverage falls by several % over the travel */
-    CHECK(k[N - 1].leverage - k[0].leverage > 0.1, "degenerate leverage %g..%g",
-          k[N - 1].leverage, k[0].leverage);
+    CHECK(k[N - 1].leverage - k[0].leverage > 0.1, "degenerate leverage %g..%g", k[N - 1].leverage,
+          k[0].leverage);
 
     /* the sag: the angle at the sag length by the law of cosines about P */
     double d[2] = {F[0] - P[0], F[1] - P[1]}, e0[2] = {E0[0] - P[0], E0[1] - P[1]};
@@ -407,8 +410,8 @@ static void check_designer_pivot(void)
                ch->ring_teeth, cogs[c], worst_as, g[N / 2].anti_squat);
         CHECK(worst_as < 1e-5, "designer's pivot %dT: anti-squat off by %g %%", cogs[c], worst_as);
         /* the cog matters: 11 and 42 teeth differ by more than 5 % at mid-stroke */
-        CHECK(fabs(g[N / 2].anti_squat - k[N / 2].anti_squat) > 5, "%dT as the 21T: %g %%",
-              cogs[c], g[N / 2].anti_squat);
+        CHECK(fabs(g[N / 2].anti_squat - k[N / 2].anti_squat) > 5, "%dT as the 21T: %g %%", cogs[c],
+              g[N / 2].anti_squat);
     }
     free(pos);
     bob_model_free(m);
@@ -487,7 +490,7 @@ static void check_four_bar_brake(void)
             bob_model_com(m, q, com);
             double ar = mount ? kr[i].anti_rise : ks[i].anti_rise;
             double slope = ar / 100 * com[1] / (q[2 * p2] - hub[0]);
-            double power = v[0] + slope * v[1] + hub[1] * w;  /* F = (1, slope) */
+            double power = v[0] + slope * v[1] + hub[1] * w;     /* F = (1, slope) */
             double scale = fabs(v[0] + hub[1] * w) + fabs(v[1]); /* F = (1, 0), (0, 1) */
             worst_vw[mount] = fmax(worst_vw[mount], fabs(power) / scale);
         }
@@ -647,7 +650,7 @@ static void check_designer_springs(void)
     /* the linear spring with its bottom-out bumper 3 mm inside the swept stroke: beyond it
      * the force gains kb d (1 + d / db) and the rate kb (1 + 2 d / db), d the penetration */
     sp->law = BOB_SPRING_LINEAR;
-    sp->bumper_rate = 5e5;  /* N/m */
+    sp->bumper_rate = 5e5;    /* N/m */
     sp->bumper_depth = 0.002; /* m */
     sp->length_min = lo + 0.003;
     bob_initial init = {0};
@@ -677,8 +680,65 @@ static void check_designer_springs(void)
            "force %.1e, wheel rate %.1e (rel.) off; wheel rate at full compression %.1f N/mm\n",
            engaged, worst_f, worst_kw, k[0].wheel_rate * 1e-3);
     CHECK(engaged >= 2, "the bumper is reached at %d positions", engaged);
-    CHECK(worst_f < 1e-9 && worst_kw < 1e-5, "bumper: force off by %g, rate by %g (rel.)",
-          worst_f, worst_kw);
+    CHECK(worst_f < 1e-9 && worst_kw < 1e-5, "bumper: force off by %g, rate by %g (rel.)", worst_f,
+          worst_kw);
+    bob_model_free(m);
+}
+
+/* bob_bike_sweep assembles the linkage once and walks out above the sag length, back and
+ * on below it; each half swept on its own (from a fresh assembly) must give the same
+ * configurations, to the position problem's 1e-12: the same branch, the same points. A
+ * sweep whose upper values do not assemble (beyond the shock's reach) still gives the
+ * lower half, and the values that do assemble above. */
+static void check_sweep_halves(const char *path)
+{
+    bob_model *m = test_load(path, 1, NULL, 0);
+    bob_bike_refs r;
+    bob_bike_refs_find(m, &r);
+    size_t np = 2 * (size_t)m->npoints;
+    double s[N], lo[N], hi[N], travel[N], t1[N], t2[N];
+    double *pos = malloc(sizeof *pos * np * N), *p1 = malloc(sizeof *p1 * np * N),
+           *p2 = malloc(sizeof *p2 * np * N);
+    int ok[N], o1[N], o2[N], nlo = 0, nhi = 0;
+    bob_error err = {0};
+    for (int k = 0; k < N; k++) {
+        s[k] = r.s_sag * (0.9 + 0.2 * k / (N - 1)); /* +-10 % about the sag length */
+        if (s[k] < r.s_sag)
+            lo[nlo++] = s[k];
+        else
+            hi[nhi++] = s[k];
+    }
+    int done = bob_bike_sweep(m, &r, s, N, travel, ok, pos, NULL, &err);
+    int d1 = bob_bike_sweep(m, &r, lo, nlo, t1, o1, p1, NULL, &err);
+    int d2 = bob_bike_sweep(m, &r, hi, nhi, t2, o2, p2, NULL, &err);
+    CHECK(done == N && d1 == nlo && d2 == nhi, "%s: sweeps %d/%d, %d/%d, %d/%d", path, done, N, d1,
+          nlo, d2, nhi);
+    double dmax = 0;
+    for (int k = 0; k < N; k++) {
+        const double *q = k < nlo ? &p1[(size_t)k * np] : &p2[(size_t)(k - nlo) * np];
+        for (size_t c = 0; c < np; c++)
+            dmax = fmax(dmax, fabs(pos[(size_t)k * np + c] - q[c]));
+    }
+    CHECK(dmax < 1e-11, "%s: one sweep against its halves: %.3g m", path, dmax);
+    /* the upper end far beyond reach: the way out stops, the lower half is still swept */
+    double s2[N];
+    for (int k = 0; k < N; k++)
+        s2[k] = k < nlo ? lo[k] : r.s_sag * (1 + 2.0 * (k - nlo + 1));
+    int done2 = bob_bike_sweep(m, &r, s2, N, travel, ok, pos, NULL, &err);
+    int lower = 0;
+    for (int k = 0; k < nlo; k++)
+        lower += ok[k];
+    CHECK(lower == nlo && done2 >= nlo && done2 < N,
+          "%s: beyond reach %d of %d swept, %d of %d below the sag length", path, done2, N, lower,
+          nlo);
+    double dlow = 0;
+    for (int k = 0; k < nlo; k++)
+        for (size_t c = 0; c < np; c++)
+            dlow = fmax(dlow, fabs(pos[(size_t)k * np + c] - p1[(size_t)k * np + c]));
+    CHECK(dlow < 1e-11, "%s: the lower half beside an unreachable upper one: %.3g m", path, dlow);
+    printf("%s: one sweep against its halves %.2e m; beyond reach %d of %d, lower half %.2e m\n",
+           path, dmax, done2, N, dlow);
+    free(pos), free(p1), free(p2);
     bob_model_free(m);
 }
 
@@ -690,5 +750,7 @@ int main(void)
     check_designer_pivot();
     check_four_bar_brake();
     check_designer_springs();
+    check_sweep_halves("models/single_pivot.yaml");
+    check_sweep_halves("models/four_bar.yaml");
     return test_finish("test_kinematics");
 }

@@ -85,8 +85,13 @@ typedef struct bob_run {
  * consistent state that the position and velocity problems give for x; the state is
  * accepted when |P(x) - x| is within steady_tol of the motion's size over the period
  * (for each component of z and z': its range over the period), and its period is
- * measured as the revolution. The first period starts from static equilibrium, so the
- * first iteration is the study's first revolution. */
+ * measured as the revolution. On the natural solver's fast path (bob_natural_set_path,
+ * the default) the first period starts from the periodic response of the reduced
+ * dynamics linearized at the static equilibrium (harmonic balance on the linear system,
+ * the forcing sampled 24 times a period) and the first Jacobian is the monodromy of the
+ * trapezoidal rule's own variational equation along that period; on the reference path
+ * it starts from static equilibrium, so that the first iteration is the study's first
+ * revolution. */
 bob_status bob_simulate(bob_model *m, const bob_run_options *opt, bob_run *out, bob_error *err);
 
 /* The measured spring-damper's stroke over a run: the shortest and longest length it

@@ -2,13 +2,19 @@
  *
  * Physics checked:
  * - the driven oscillator is linear, so its period map is affine and Newton with its
- *   monodromy converges in one step: the accepted state comes after 2 periods at the
- *   tolerance 1e-3 (one period for the Jacobian, one to confirm), 3 at 1e-6 (the
- *   monodromy is that of the continuous system, the period map the integrator's); the
+ *   monodromy converges in one step: from rest (the reference path) the accepted state
+ *   comes after 2 periods at the tolerance 1e-3 (one period for the Jacobian, one to
+ *   confirm), 3 at 1e-6 (the monodromy is that of the continuous system, the period map
+ *   the integrator's); from the linearized periodic response (the fast path), which is
+ *   then the exact periodic solution of the continuous system to the harmonics sampled,
+ *   after 1 and 2; the
  *   residual is below the tolerance, and it is what one more period from the accepted
  *   state gives (its change over the period against its range, recomputed here);
  * - on the single-pivot bike (nonlinear) the quasi-Newton iteration reaches 1e-8 in 4
  *   periods (a wrong Broyden update or Jacobian costs periods);
+ * - with the default options the pivot bike's steady state is the long-time limit of an
+ *   80-revolution protocol run (converged: its last two revolutions agree to 1e-9) to
+ *   2e-4 in power, amplitude and mean, its residual within the default tolerance 1e-3;
  * - beside a free disc (a neutral coordinate: Phi - I singular) the shooting falls back to
  *   plain period steps, which shrink the transient by the Floquet multiplier
  *   exp(-c T / (2 m_eff)) = 0.0952 per period: the residuals at two tolerances fall at
@@ -97,21 +103,28 @@ static double recomputed_residual(const char *path, const bob_run *r)
     return residual;
 }
 
-static void newton_on_a_linear_map(void)
+static void newton_on_a_linear_map(bob_solver_path path)
 {
     const double tol[2] = {1e-3, 1e-6};
-    const int periods[2] = {2, 3};
+    /* from rest (the reference path): 2 and 3; from the linearized response (the fast
+     * path), which for this linear system is its periodic solution to the harmonics
+     * sampled: 1 and 2 */
+    const int periods[2][2] = {{1, 2}, {2, 3}};
     for (int k = 0; k < 2; k++) {
         bob_run r;
-        if (steady("tests/models/driven_oscillator.yaml", NULL, tol[k], &r) != BOB_OK) {
+        bob_natural_set_path(path);
+        bob_status st = steady("tests/models/driven_oscillator.yaml", NULL, tol[k], &r);
+        bob_natural_set_path(BOB_PATH_FAST);
+        if (st != BOB_OK) {
             CHECK(0, "the oscillator's steady state failed");
             continue;
         }
-        printf("oscillator, tolerance %g: %d periods, residual %.3g\n", tol[k], r.steady_periods,
+        int want = periods[path == BOB_PATH_REFERENCE][k];
+        printf("oscillator, %s path, tolerance %g: %d periods, residual %.3g\n",
+               path == BOB_PATH_REFERENCE ? "reference" : "fast", tol[k], r.steady_periods,
                r.steady_residual);
-        CHECK(r.steady_periods == periods[k],
-              "tolerance %g: %d periods (Newton on an affine map: %d)", tol[k], r.steady_periods,
-              periods[k]);
+        CHECK(r.steady_periods == want, "tolerance %g: %d periods (Newton on an affine map: %d)",
+              tol[k], r.steady_periods, want);
         CHECK(r.steady_residual <= tol[k], "residual %g above %g", r.steady_residual, tol[k]);
         CHECK(r.steady_residual > 0, "residual %g", r.steady_residual);
         double again = recomputed_residual("tests/models/driven_oscillator.yaml", &r);
@@ -135,6 +148,51 @@ static void bike_periods(void)
           r.steady_periods);
     CHECK(r.steady_residual <= 1e-8, "residual %g", r.steady_residual);
     bob_run_free(&r);
+}
+
+/* With the default options (steady state, default tolerance) the pivot bike's answer is
+ * the long-time limit of its protocol run (80 revolutions from static equilibrium, whose
+ * last two revolutions agree to 1e-9: the transient is gone): the default tolerance, 1e-3
+ * of the motion's size, must give the damper power, amplitude and mean to 2e-4 (measured
+ * at commit cd404e1: 1e-5 or better on this bike; a tolerance of 1e-1 gives 0.9 %). */
+static void default_tolerance_bike(void)
+{
+    bob_model *m = test_load("models/validation/pivot_bike.yaml", -1, NULL, 0);
+    bob_run_options o = bob_default_run_options();
+    bob_run st, lg, lg2;
+    bob_error err = {0};
+    o.steady = 1;
+    if (bob_simulate(m, &o, &st, &err) != BOB_OK) {
+        CHECK(0, "the pivot bike's steady state: %s", err.msg);
+        bob_model_free(m);
+        return;
+    }
+    o.steady = 0;
+    o.dt = st.dt;
+    o.revolutions = 80;
+    bob_status s1 = bob_simulate(m, &o, &lg, &err);
+    o.revolutions = 79;
+    bob_status s2 = s1 == BOB_OK ? bob_simulate(m, &o, &lg2, &err) : s1;
+    CHECK(s1 == BOB_OK && s2 == BOB_OK, "the long protocol runs: %s", err.msg);
+    if (s1 == BOB_OK && s2 == BOB_OK) {
+        printf("pivot bike, default tolerance: %d periods, residual %.2g; power %.7f W, 80 "
+               "revolutions %.7f W (79: %.7f W)\n",
+               st.steady_periods, st.steady_residual, st.metrics.damper_power,
+               lg.metrics.damper_power, lg2.metrics.damper_power);
+        CHECK_NEAR(lg2.metrics.damper_power / lg.metrics.damper_power, 1.0, 1e-9,
+                   "the 80-revolution run has converged");
+        CHECK(st.steady_residual <= 1e-3, "residual %g", st.steady_residual);
+        CHECK_NEAR(st.metrics.damper_power / lg.metrics.damper_power, 1.0, 2e-4,
+                   "default steady state's power / the long-time limit");
+        CHECK_NEAR(st.metrics.amplitude / lg.metrics.amplitude, 1.0, 2e-4,
+                   "default steady state's amplitude / the long-time limit");
+        CHECK_NEAR(st.metrics.mean / lg.metrics.mean, 1.0, 2e-4,
+                   "default steady state's mean / the long-time limit");
+    }
+    if (s1 == BOB_OK) bob_run_free(&lg);
+    if (s2 == BOB_OK && s1 == BOB_OK) bob_run_free(&lg2);
+    bob_run_free(&st);
+    bob_model_free(m);
 }
 
 static void singular_fallback(void)
@@ -337,8 +395,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: test_shooting PATH_TO_BOBSIM\n");
         return 2;
     }
-    newton_on_a_linear_map();
+    newton_on_a_linear_map(BOB_PATH_REFERENCE);
+    newton_on_a_linear_map(BOB_PATH_FAST);
     bike_periods();
+    default_tolerance_bike();
     singular_fallback();
     every_engine();
     sensitivities(argv[1]);

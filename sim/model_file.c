@@ -131,10 +131,20 @@ static void make_item(item *out, const item *parent, const char *key, struct fy_
 {
     out->node = value;
     out->line = line;
-    if (parent->field[0])
-        snprintf(out->field, sizeof out->field, "%.*s.%s", FIELD_MAX / 2, parent->field, key);
-    else
-        snprintf(out->field, sizeof out->field, "%s", key);
+    /* "parent.key" (the parent's path cut at FIELD_MAX / 2 characters), or "key", cut to
+     * the field's size: what snprintf("%.*s.%s") gives, without its cost on every entry of
+     * every file (a third of loading a model) */
+    size_t cap = sizeof out->field - 1, n = 0;
+    if (parent->field[0]) {
+        size_t p = strnlen(parent->field, FIELD_MAX / 2);
+        n = p < cap ? p : cap;
+        memmove(out->field, parent->field, n);
+        if (n < cap) out->field[n++] = '.';
+    }
+    size_t k = strlen(key);
+    if (k > cap - n) k = cap - n;
+    memcpy(out->field + n, key, k);
+    out->field[n + k] = 0;
 }
 
 /* The next entry of mapping map: its key in *key (NULL unless a scalar) and its value in

@@ -8,6 +8,7 @@ target_sources(bobsim_obj PRIVATE
   mechanics.c
   spring.c
   natural/constraints.c
+  natural/chain.c
   natural/partition.c
   natural/fixed_lu.c
   natural/position.c

@@ -103,6 +103,7 @@ static int chain_force(const bob_model *m, int k, const double *pos, double t, d
                        double t2[2], double f[2])
 {
     const bob_chain *c = &m->chains[k];
+    if (c->model == BOB_CHAIN_CONSTRAINT) return 0; /* its tension is the solver's */
     if (!bob_upper_tangent(&pos[2 * c->ring_centre], c->ring_radius, &pos[2 * c->cog_centre],
                            c->cog_radius, t1, t2))
         return 0;
@@ -114,14 +115,63 @@ static int chain_force(const bob_model *m, int k, const double *pos, double t, d
     return 1;
 }
 
+/* The value (rad) and rate (rad/s) of angle coordinate c from the point state: the
+ * vector's direction from its reference axis, wrapped to (-pi, pi] (its multiple of 2 pi
+ * is not known here; the torque law is periodic in it). */
+static double coord_angle(const bob_model *m, int c, const double *pos, const double *vel,
+                          double *rate)
+{
+    const bob_coord *co = &m->coords[c];
+    double v[2] = {pos[2 * co->b] - pos[2 * co->a], pos[2 * co->b + 1] - pos[2 * co->a + 1]};
+    double dv[2] = {vel[2 * co->b] - vel[2 * co->a], vel[2 * co->b + 1] - vel[2 * co->a + 1]};
+    double axis = co->axis, w_ref = 0;
+    if (co->ref_body != BOB_GROUND) {
+        bob_pose pose = bob_body_pose(m, co->ref_body, pos);
+        axis += atan2(pose.s, pose.c);
+        w_ref = bob_body_omega(m, co->ref_body, pos, vel);
+    }
+    double v2 = v[0] * v[0] + v[1] * v[1];
+    *rate = co->sense * ((v2 > 0 ? cross2(v, dv) / v2 : 0.0) - w_ref);
+    double a = co->sense * (atan2(v[1], v[0]) - axis);
+    a = fmod(a, 2 * M_PI);
+    if (a <= -M_PI) a += 2 * M_PI;
+    if (a > M_PI) a -= 2 * M_PI;
+    return a;
+}
+
+double bob_torque_now(const bob_model *m, int k, const double *pos, const double *vel, double t)
+{
+    if (!m || !pos || !vel) return NAN;
+    const bob_torque *tq = &m->torques[k];
+    if (tq->coord < 0) return bob_model_torque_value(m, k, t);
+    double rate, theta = coord_angle(m, tq->coord, pos, vel, &rate) - tq->origin;
+    return bob_model_torque_at(m, k, t, theta, rate);
+}
+
+double bob_crank_angle(const bob_model *m, const double *pos, const double *vel, double *rate)
+{
+    double dummy;
+    if (!rate) rate = &dummy;
+    *rate = NAN;
+    if (!m || !pos || !vel) return NAN;
+    for (int k = 0; k < m->ntorques; k++)
+        if (m->torques[k].coord >= 0)
+            return coord_angle(m, m->torques[k].coord, pos, vel, rate) - m->torques[k].origin;
+    return NAN;
+}
+
 /* Sense (+1 ccw, -1 cw) of pedalling torque k: a torque on a chain's ring body drives
  * that chain, so it turns opposite to the chain's moment on the ring; others are ccw. */
 static double torque_sense(const bob_model *m, int k, const double *pos, double t)
 {
     for (int c = 0; c < m->nchains; c++) {
         if (m->chains[c].torque != k || m->chains[c].ring_body != m->torques[k].body) continue;
-        double t1[2], t2[2], f[2];
-        if (!chain_force(m, c, pos, t, t1, t2, f)) return 1.0;
+        double t1[2], t2[2];
+        const bob_chain *ch = &m->chains[c];
+        (void)t;
+        if (!bob_upper_tangent(&pos[2 * ch->ring_centre], ch->ring_radius,
+                               &pos[2 * ch->cog_centre], ch->cog_radius, t1, t2))
+            return 1.0;
         const double *ctr = &pos[2 * m->chains[c].ring_centre];
         double arm[2] = {t1[0] - ctr[0], t1[1] - ctr[1]};
         double span[2] = {t2[0] - t1[0], t2[1] - t1[1]};
@@ -187,7 +237,7 @@ int bob_loads_eval(const bob_model *m, const double *pos, const double *vel, dou
     if (set != BOB_LOADS_ALL) return n;
     for (int k = 0; k < m->ntorques; k++) {
         const bob_torque *tq = &m->torques[k];
-        double value = torque_sense(m, k, pos, t) * bob_model_torque_value(m, k, t);
+        double value = torque_sense(m, k, pos, t) * bob_torque_now(m, k, pos, vel, t);
         push(loads, &n, tq->body, BOB_LOAD_TORQUE, k)->torque = value;
         if (tq->reaction_body != BOB_GROUND)
             push(loads, &n, tq->reaction_body, BOB_LOAD_TORQUE, k)->torque = -value;
@@ -259,7 +309,7 @@ bob_energy bob_energy_eval(const bob_model *m, const double *pos, const double *
     }
     for (int k = 0; k < m->ntorques; k++) {
         const bob_torque *tq = &m->torques[k];
-        double value = torque_sense(m, k, pos, t) * bob_model_torque_value(m, k, t);
+        double value = torque_sense(m, k, pos, t) * bob_torque_now(m, k, pos, vel, t);
         double w = bob_body_omega(m, tq->body, pos, vel);
         if (tq->reaction_body != BOB_GROUND) w -= bob_body_omega(m, tq->reaction_body, pos, vel);
         e.applied_power += value * w;

@@ -16,6 +16,7 @@ bob_model *bob_model_new(void)
     if (!m) return NULL;
     m->shock = -1;
     m->brake_body = -1;
+    m->resistance.drag_body = -1;
     m->gravity[1] = -9.81;
     return m;
 }
@@ -155,6 +156,8 @@ int bob_model_add_torque(bob_model *m, const char *name)
     m->torques[i].reaction_body = BOB_GROUND;
     m->torques[i].ripple = 1.0;
     m->torques[i].harmonic = 2;
+    m->torques[i].coord = -1;
+    m->torques[i].theta_origin = BOB_THETA_COORDINATE;
     return i;
 }
 
@@ -162,7 +165,11 @@ int bob_model_add_chain(bob_model *m)
 {
     if (!m) return -1;
     int i = APPEND(m, chains, nchains);
-    if (i >= 0) m->chains[i].torque = -1;
+    if (i >= 0) {
+        m->chains[i].torque = -1;
+        m->chains[i].ring_coord = m->chains[i].cog_coord = -1;
+        m->chains[i].freewheel = 1;
+    }
     return i;
 }
 
@@ -275,6 +282,24 @@ double bob_model_torque_value(const bob_model *m, int k, double t)
     const bob_torque *tq = &m->torques[k];
     double psi = bob_model_phase(m, t);
     return tq->mean * (1.0 - tq->ripple * cos(tq->harmonic * psi));
+}
+
+double bob_model_torque_at(const bob_model *m, int k, double t, double theta, double w)
+{
+    if (!m) return NAN;
+    const bob_torque *tq = &m->torques[k];
+    if (tq->coord < 0) return bob_model_torque_value(m, k, t);
+    double value = tq->mean * (1.0 - tq->ripple * cos(tq->harmonic * theta));
+    if (tq->max_cadence > 0) value *= 1.0 - w / tq->max_cadence;
+    return value;
+}
+
+int bob_model_free_running(const bob_model *m)
+{
+    if (!m) return 0;
+    for (int k = 0; k < m->nchains; k++)
+        if (m->chains[k].model == BOB_CHAIN_CONSTRAINT) return 1;
+    return 0;
 }
 
 int bob_body_point_slot(const bob_body *b, int p)
@@ -482,7 +507,11 @@ bob_status bob_model_check(const bob_model *m, bob_error *err)
             bob_error_set(err, m, &t->src, "torque '%s' is ill-defined", t->name);
             return BOB_ERR_INPUT;
         }
-        if (m->ndrivers == 0 && t->ripple != 0) {
+        if (t->coord >= m->ncoords || !(t->max_cadence >= 0) || !isfinite(t->max_cadence)) {
+            bob_error_set(err, m, &t->src, "torque '%s' is ill-defined", t->name);
+            return BOB_ERR_INPUT;
+        }
+        if (m->ndrivers == 0 && t->ripple != 0 && t->coord < 0) {
             bob_error_set(err, m, &t->src,
                           "torque '%s' varies with the phase but there is no driver", t->name);
             return BOB_ERR_INPUT;
@@ -500,6 +529,19 @@ bob_status bob_model_check(const bob_model *m, bob_error *err)
             bob_error_set(err, m, &c->src, "chain: sprocket radii must be > 0 m");
             return BOB_ERR_INPUT;
         }
+        if (c->model == BOB_CHAIN_CONSTRAINT &&
+            (c->ring_coord < 0 || c->ring_coord >= m->ncoords || c->cog_coord < 0 ||
+             c->cog_coord >= m->ncoords || m->coords[c->ring_coord].kind != BOB_COORD_ANGLE ||
+             m->coords[c->cog_coord].kind != BOB_COORD_ANGLE)) {
+            bob_error_set(err, m, &c->src, "chain: a constraint needs the sprockets' angles");
+            return BOB_ERR_INPUT;
+        }
+    }
+    const bob_resistance *rs = &m->resistance;
+    if (rs->drag_body >= m->nbodies || !(rs->rho >= 0) || !(rs->cda >= 0) || !(rs->crr >= 0) ||
+        !isfinite(rs->rho) || !isfinite(rs->cda) || !isfinite(rs->crr) || !isfinite(rs->wind)) {
+        bob_error_set(err, m, &rs->src, "resistance is ill-defined");
+        return BOB_ERR_INPUT;
     }
     if (m->shock >= m->nsprings) {
         bob_error_set(err, m, NULL, "the measured shock is not a spring-damper of the model");

@@ -1209,9 +1209,11 @@ static bob_status read_springs(loader *L, const item *sec)
     return BOB_OK;
 }
 
-static bob_status read_torques(loader *L, const item *sec)
+static bob_status read_torques(loader *L, const item *sec, int origin_option)
 {
-    static const char *const keys[] = {"body", "reaction", "mean", "ripple", "harmonic", NULL};
+    static const char *const keys[] = {"body",  "reaction",     "mean",            "ripple",
+                                       "harmonic", "angle", "theta_origin", "max_cadence_rpm",
+                                       NULL};
     TRY(check_keys(L, sec, NULL));
     void *iter = NULL;
     const char *name;
@@ -1235,6 +1237,27 @@ static bob_status read_torques(loader *L, const item *sec)
                                      {"harmonic", &harmonic, WHOLE | NONNEG, ""},
                                      {NULL, NULL, 0, NULL}}));
         t->harmonic = (int)harmonic;
+        /* the free-running rider: T follows the crank's angle (no driver) */
+        if (child(&it, "angle", &v)) {
+            TRY(read_angle_coord(L, &v, 0, &t->coord));
+            const bob_coord *c = &L->m->coords[t->coord];
+            if (bob_body_point_slot(&L->m->bodies[t->body], c->a) < 0 ||
+                bob_body_point_slot(&L->m->bodies[t->body], c->b) < 0)
+                return fail(L, &v, "coordinate '%s' is not an angle of body '%s'", c->name,
+                            L->m->bodies[t->body].name);
+            if (child(&it, "theta_origin", &v)) {
+                static const char *const origins[] = {"top", "horizontal", NULL};
+                TRY(read_word(L, &v, origins, &t->theta_origin));
+            }
+            if (origin_option >= 0) t->theta_origin = origin_option;
+            t->origin = bob_model_theta_origin_value(L->m, t->coord, t->theta_origin);
+            double rpm = 0;
+            TRY(read_key_number(L, &it, "max_cadence_rpm", POSITIVE, "rpm", &rpm));
+            t->max_cadence = rpm * 2 * PI / 60;
+        } else {
+            static const char *const need_angle[] = {"theta_origin", "max_cadence_rpm", NULL};
+            TRY(forbid(L, &it, need_angle, "without angle (only a torque that follows the crank)"));
+        }
     }
     return BOB_OK;
 }
@@ -1325,9 +1348,52 @@ static bob_status chain_ratios(loader *L, const bob_chain *c)
     return BOB_OK;
 }
 
+/* The ANGLE coordinate whose vector lies on body b (a sprocket's rotation), -1. */
+static int angle_of_body(const bob_model *m, int b)
+{
+    for (int k = 0; k < m->ncoords; k++) {
+        const bob_coord *c = &m->coords[k];
+        if (c->kind == BOB_COORD_ANGLE && bob_body_point_slot(&m->bodies[b], c->a) >= 0 &&
+            bob_body_point_slot(&m->bodies[b], c->b) >= 0)
+            return k;
+    }
+    return -1;
+}
+
+/* `model: constraint`: the sprockets' angles, and no gear relation on the cog's body (the
+ * chain replaces it). */
+static bob_status chain_constraint(loader *L, const item *it, bob_chain *c)
+{
+    bob_model *m = L->m;
+    item v;
+    c->ring_coord = angle_of_body(m, c->ring_body);
+    c->cog_coord = angle_of_body(m, c->cog_body);
+    if (c->ring_coord < 0 || c->cog_coord < 0) {
+        int ring = c->ring_coord < 0;
+        child(it, ring ? "ring" : "cog", &v);
+        return fail(L, &v,
+                    "a chain constraint needs an angle coordinate of a vector on body '%s' (its "
+                    "rotation)",
+                    m->bodies[ring ? c->ring_body : c->cog_body].name);
+    }
+    const bob_body *cog = &m->bodies[c->cog_body];
+    for (int k = 0; k < m->nlinks; k++) {
+        const bob_angle_link *l = &m->links[k];
+        if (l->coord >= 0 && (l->from_chain || (bob_body_point_slot(cog, l->a) >= 0 &&
+                                                bob_body_point_slot(cog, l->b) >= 0))) {
+            bob_error_set(L->err, m, &l->src,
+                          "gear relation '%s': the chain constraint (chain.model: constraint) "
+                          "replaces it; remove it",
+                          l->name);
+            return BOB_ERR_INPUT;
+        }
+    }
+    return BOB_OK;
+}
+
 static bob_status read_chain(loader *L, const item *it)
 {
-    static const char *const keys[] = {"ring", "cog", "torque", NULL};
+    static const char *const keys[] = {"ring", "cog", "torque", "model", "freewheel", NULL};
     item v;
     TRY(check_keys(L, it, keys));
     int i = bob_model_add_chain(L->m);
@@ -1348,7 +1414,55 @@ static bob_status read_chain(loader *L, const item *it)
     if (!c->ring_teeth) c->pitch = pitch;
     TRY(need(L, it, "torque", &v));
     TRY(read_ref(L, &v, REF_TORQUE, &c->torque));
+    if (child(it, "model", &v)) {
+        static const char *const models[] = {"force", "constraint", NULL};
+        TRY(read_word(L, &v, models, &c->model));
+    }
+    if (c->model == BOB_CHAIN_CONSTRAINT) {
+        if (child(it, "freewheel", &v)) TRY(read_bool(L, &v, &c->freewheel));
+        TRY(chain_constraint(L, it, c));
+    } else if (child(it, "freewheel", &v)) {
+        return fail(L, &v, "only with model: constraint");
+    }
     return chain_ratios(L, c);
+}
+
+/* resistance: {drag: {body, rho, cda, wind}, rolling: {crr}} */
+static bob_status read_resistance(loader *L, const item *it)
+{
+    static const char *const keys[] = {"drag", "rolling", NULL};
+    static const char *const drag_keys[] = {"body", "rho", "cda", "wind", NULL};
+    static const char *const rolling_keys[] = {"crr", NULL};
+    bob_resistance *r = &L->m->resistance;
+    item d, v;
+    TRY(check_keys(L, it, keys));
+    set_src(&r->src, it);
+    if (child(it, "drag", &d)) {
+        TRY(check_keys(L, &d, drag_keys));
+        set_src(&r->drag_src, &d);
+        TRY(need(L, &d, "body", &v));
+        TRY(read_ref(L, &v, REF_BODY, &r->drag_body));
+        TRY(read_numbers(L, &d,
+                         (numspec[]){{"rho", &r->rho, REQUIRED | NONNEG, "kg/m^3"},
+                                     {"cda", &r->cda, REQUIRED | NONNEG, "m^2"},
+                                     {"wind", &r->wind, ANY, "m/s"},
+                                     {NULL, NULL, 0, NULL}}));
+        if (r->rho > 10 && child(&d, "rho", &v))
+            return fail(L, &v, "must be at most 10 kg/m^3 (is %g)", r->rho);
+        if (r->cda > 10 && child(&d, "cda", &v))
+            return fail(L, &v, "must be at most 10 m^2 (is %g)", r->cda);
+        if (fabs(r->wind) > 50 && child(&d, "wind", &v))
+            return fail(L, &v, "must be within +-50 m/s (is %g)", r->wind);
+    }
+    if (child(it, "rolling", &d)) {
+        TRY(check_keys(L, &d, rolling_keys));
+        set_src(&r->rolling_src, &d);
+        TRY(read_key_number(L, &d, "crr", REQUIRED | NONNEG, "", &r->crr));
+        if (r->crr > 0.5 && child(&d, "crr", &v))
+            return fail(L, &v, "must be at most 0.5 (is %g)", r->crr);
+        if (!L->m->nwheels) return fail(L, &d, "rolling resistance needs wheels");
+    }
+    return BOB_OK;
 }
 
 /* The index into q of a coordinate name or a point component "P.x" / "P.y", -1. */
@@ -1549,7 +1663,7 @@ static bob_status read_model(loader *L, struct fy_node *root, const bob_load_opt
         "name",    "parameters",      "gravity", "points",     "bodies",           "coordinates",
         "wheels",  "angle_relations", "driver",  "springs",    "torques",          "chain",
         "shock",   "independent",     "start",   "integrator", "initial_velocity", "benchmark",
-        "sliders", "brake",           NULL};
+        "sliders", "brake",           "resistance", NULL};
     bob_model *m = L->m;
     item top = {.node = root, .line = 1}, v;
     TRY(check_text(L, &top, 0));
@@ -1569,16 +1683,23 @@ static bob_status read_model(loader *L, struct fy_node *root, const bob_load_opt
     if (child(&top, "angle_relations", &v)) TRY(read_angle_relations(L, &v));
     int hold = opt ? opt->hold_driver : -1;
     int origin = opt ? opt->theta_origin : -1;
-    if (child(&top, "driver", &v)) {
-        TRY(read_driver(L, &v, hold, origin));
-    } else if (hold >= 0 || origin >= 0) {
-        bob_error_set(L->err, m, NULL, "%s needs a model with a driver",
-                      hold >= 0 ? "--legs" : "--theta-origin");
-        return BOB_ERR_INPUT;
-    }
+    int has_driver = child(&top, "driver", &v);
+    if (has_driver) TRY(read_driver(L, &v, hold, origin));
     if (child(&top, "springs", &v)) TRY(read_springs(L, &v));
-    if (child(&top, "torques", &v)) TRY(read_torques(L, &v));
+    if (child(&top, "torques", &v)) TRY(read_torques(L, &v, has_driver ? -1 : origin));
     if (child(&top, "chain", &v)) TRY(read_chain(L, &v));
+    if (!has_driver && (hold >= 0 || origin >= 0)) {
+        /* a free crank moves the legs and reads its torque's theta_origin: --legs moving
+         * and --theta-origin apply to it; fixed legs need a driver to hold */
+        int crank_torque = 0;
+        for (int k = 0; k < m->ntorques; k++) crank_torque |= m->torques[k].coord >= 0;
+        if (!crank_torque || hold > 0) {
+            bob_error_set(L->err, m, NULL, "%s needs a model with a driver",
+                          hold > 0 ? "--legs fixed" : hold >= 0 ? "--legs" : "--theta-origin");
+            return BOB_ERR_INPUT;
+        }
+    }
+    if (child(&top, "resistance", &v)) TRY(read_resistance(L, &v));
     for (int k = 0; k < m->nlinks; k++)
         if (m->links[k].from_chain && !m->nchains) {
             bob_error_set(L->err, m, &m->links[k].src, "ratio: chain needs a chain section");

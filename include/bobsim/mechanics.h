@@ -67,6 +67,15 @@ int bob_upper_tangent(const double c1[2], double r1, const double c2[2], double 
  * centre at time t; 0 when there is no upper run. */
 double bob_chain_cog_torque(const bob_model *m, int k, const double *pos, double t);
 
+/* Pedalling torque k's magnitude (N m) now: of time for a torque without an angle
+ * coordinate, else of the crank's current angle (and rate) read from the point state. */
+double bob_torque_now(const bob_model *m, int k, const double *pos, const double *vel, double t);
+
+/* The crank angle theta (rad, in (-pi, pi] less the origin, from the first torque with an
+ * angle coordinate: the free-running rider) and its rate (rad/s, in *rate if not NULL);
+ * NAN without such a torque. */
+double bob_crank_angle(const bob_model *m, const double *pos, const double *vel, double *rate);
+
 /* Upper bound on the number of loads bob_loads_eval writes. */
 int bob_loads_max(const bob_model *m);
 

@@ -201,7 +201,12 @@ typedef struct bob_spring {
 } bob_spring;
 
 /* Pedalling torque on body, reaction on reaction_body (BOB_GROUND allowed):
- * T(psi) = mean (1 - ripple cos(harmonic psi)), psi the driver's phase. */
+ * T(psi) = mean (1 - ripple cos(harmonic psi)), psi the driver's phase (a function of
+ * time), or, with an angle coordinate (coord >= 0, the free-running rider: no driver),
+ * psi = theta the crank's current angle, read from that coordinate with the same
+ * theta_origin as a driver's. With max_cadence > 0 the rider's torque-cadence relation
+ * scales it by (1 - w / max_cadence), w the coordinate's rate (the linear torque-velocity
+ * relation of cycling: docs/model-format.md, "torques"). */
 typedef struct bob_torque {
     char name[BOB_NAME_MAX];
     int body;
@@ -209,11 +214,27 @@ typedef struct bob_torque {
     double mean;   /* N m */
     double ripple; /* - (1 for the study's law) */
     int harmonic;  /* - (2 for the study's law) */
+    int coord;     /* -1: psi is the driver's phase; else an ANGLE coordinate giving theta */
+    int theta_origin;   /* with coord: a bob_theta_origin */
+    double origin;      /* with coord: rad, the coordinate's value where theta = 0 */
+    double max_cadence; /* rad/s (0: none): the cadence at which the torque falls to 0 */
     bob_src src;
 } bob_torque;
 
+/* How the chain acts. */
+typedef enum bob_chain_model {
+    BOB_CHAIN_FORCE = 0,  /* the study's: a prescribed pull T / ring_radius along the upper
+                             run, the crank's speed set by a driver and the wheel's by a
+                             gear relation */
+    BOB_CHAIN_CONSTRAINT, /* the free-running variant: the upper run is inextensible,
+                             r_ring phi_ring - r_cog phi_cog + L(q) = const (phi the
+                             sprockets' absolute angles, L the run's tangent length), its
+                             tension the constraint's multiplier */
+} bob_chain_model;
+
 /* Chain force along the upper common tangent of the chainring and cog circles, of
- * magnitude T / ring_radius with T a torque element's current value. */
+ * magnitude T / ring_radius with T a torque element's current value; or (model
+ * BOB_CHAIN_CONSTRAINT) an inextensible upper run whose tension the solver finds. */
 typedef struct bob_chain {
     int ring_body, ring_centre; /* body carrying the chainring, its centre point */
     double ring_radius;         /* m */
@@ -225,8 +246,29 @@ typedef struct bob_chain {
     int nrings, ncogs;          /* the gears the drive offers (0: only the one in use) */
     int rings[BOB_MAX_SPROCKETS]; /* teeth of the chainrings, as listed */
     int cogs[BOB_MAX_SPROCKETS];  /* teeth of the cassette's cogs, as listed */
+    int model;                    /* a bob_chain_model */
+    int freewheel;                /* CONSTRAINT: 1 the chain only pulls (the cog's freewheel
+                                     overruns when the tension would be negative), 0 it
+                                     pushes too (a fixed gear) */
+    int ring_coord, cog_coord;    /* CONSTRAINT: ANGLE coordinates of vectors on the ring's
+                                     and the cog's bodies (the sprockets' rotations) */
     bob_src src;
 } bob_chain;
+
+/* Resistances to the bike's motion (the free-running variant; all 0: none).
+ * Aerodynamic drag on drag_body at its centre of mass, along the road:
+ * F = -0.5 rho cda (v - wind) |v - wind|, v the forward speed of that centre. Rolling
+ * resistance at every wheel: a torque crr N R on the wheel opposing its rolling, N the
+ * road's normal load on it (as the backend reports it), R its radius: its power is
+ * -crr N v_hub, that of a force crr N at the contact opposing the motion. */
+typedef struct bob_resistance {
+    int drag_body; /* -1: no drag */
+    double rho;    /* kg/m^3: air density */
+    double cda;    /* m^2: drag area of rider and bike */
+    double wind;   /* m/s: the air's speed along the road (> 0: a tailwind) */
+    double crr;    /* -: rolling resistance coefficient (0: none) */
+    bob_src src, drag_src, rolling_src;
+} bob_resistance;
 
 /* Pitch radius (m) of a sprocket of `teeth` teeth on a chain of pitch `pitch` (m):
  * pitch / (2 sin(pi / teeth)). */
@@ -280,6 +322,7 @@ typedef struct bob_model {
     bob_param *params;
     bob_slider *sliders;
 
+    bob_resistance resistance; /* drag and rolling (the free-running variant) */
     double gravity[2]; /* m/s^2, in the road frame (grade folded in) */
     double grade;      /* rise over run (-), for the record */
 
@@ -365,8 +408,16 @@ double bob_model_driver_value(const bob_model *m, double t);
  * coordinates. */
 double bob_model_theta_origin_value(const bob_model *m, int coord, int reading);
 
-/* Torque element k's value at time t (N m). */
+/* Torque element k's value at time t (N m), for a torque without an angle coordinate. */
 double bob_model_torque_value(const bob_model *m, int k, double t);
+
+/* Torque element k's value (N m) at time t, crank angle theta (rad, from the torque's
+ * theta_origin; used when the torque has an angle coordinate) and crank rate w (rad/s,
+ * for max_cadence). */
+double bob_model_torque_at(const bob_model *m, int k, double t, double theta, double w);
+
+/* 1 when the model is the free-running variant: a chain that is a constraint. */
+int bob_model_free_running(const bob_model *m);
 
 /* The slot of point p in body b's list of points (0 .. npoints - 1), -1 if absent. */
 int bob_body_point_slot(const bob_body *b, int p);

@@ -15,7 +15,7 @@
 
 const char *const nat_cons_name[] = {"bar",      "tied point",       "fixed point",       "angle",
                                      "distance", "rolling (height)", "rolling (no slip)", "driver",
-                                     "slider"};
+                                     "slider",   "chain"};
 
 /* The columns of q that constraint c's rows can touch; returns their count (<= 8). */
 static int cons_columns(const cons *c, int *cols)
@@ -64,6 +64,8 @@ static int cons_columns(const cons *c, int *cols)
         PT(c->j);
         PT(c->k);
         break;
+    case C_CHAIN:
+        break; /* nat_sys_build asks nat_chain_columns */
     }
 #undef PT
     return n;
@@ -178,6 +180,8 @@ void nat_sys_free(nat_sys *s)
     free(s->written);
     free(s->wheel_rows);
     free(s->link_cons);
+    free(s->chains);
+    free(s->chain_rows);
     free(s);
 }
 
@@ -225,12 +229,14 @@ nat_sys *nat_sys_build(const bob_model *m, const double *q_approx)
     s->m = m;
     s->n = bob_model_ncoordinates(m);
     int maxc = m->npoints + m->nbodies * BOB_BODY_MAX_POINTS + m->ncoords + 2 * m->nwheels +
-               m->nlinks + m->ndrivers + 2 * m->nsliders + 1;
+               m->nlinks + m->ndrivers + 2 * m->nsliders + m->nchains + 1;
     s->c = calloc((size_t)maxc, sizeof *s->c);
     s->wheel_rows = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_rows);
     s->link_cons = calloc((size_t)m->nlinks + 1, sizeof *s->link_cons);
     s->mass = calloc((size_t)s->n * s->n, sizeof *s->mass);
-    if (!s->c || !s->mass || !s->wheel_rows || !s->link_cons) {
+    s->chains = calloc((size_t)m->nchains + 1, sizeof *s->chains);
+    s->chain_rows = calloc((size_t)m->nchains + 1, sizeof *s->chain_rows);
+    if (!s->c || !s->mass || !s->wheel_rows || !s->link_cons || !s->chains || !s->chain_rows) {
         nat_sys_free(s);
         return NULL;
     }
@@ -337,6 +343,14 @@ nat_sys *nat_sys_build(const bob_model *m, const double *q_approx)
         c->beta0 = dr->origin + dr->initial;
         c->omega = dr->hold ? 0.0 : dr->speed;
     }
+    for (int k = 0; k < m->nchains; k++) {
+        s->chain_rows[k] = -1;
+        if (m->chains[k].model != BOB_CHAIN_CONSTRAINT) continue;
+        cons *c = add_cons(s, C_CHAIN, &m->chains[k].src, "chain");
+        c->chain = s->nchains;
+        s->chain_rows[k] = c->row;
+        nat_chain_setup(m, k, q_approx, &s->chains[s->nchains++]);
+    }
     s->written = malloc(sizeof *s->written * (size_t)(16 * s->ncons + 1));
     if (!s->written) {
         nat_sys_free(s);
@@ -344,7 +358,8 @@ nat_sys *nat_sys_build(const bob_model *m, const double *q_approx)
     }
     for (int ci = 0; ci < s->ncons; ci++) {
         const cons *c = &s->c[ci];
-        int cols[10], nc = cons_columns(c, cols);
+        int cols[16], nc = c->kind == C_CHAIN ? nat_chain_columns(&s->chains[c->chain], cols)
+                                              : cons_columns(c, cols);
         int rows = (c->kind == C_TIED || c->kind == C_FIXED) ? 2 : 1;
         for (int k = 0; k < nc; k++)
             for (int r = 0; r < rows; r++)
@@ -564,6 +579,19 @@ void nat_sys_eval(const nat_sys *s, const double *q, const double *qd, double t,
                 double dw[2] = {qd[xk] - qd[xi], qd[xk + 1] - qd[xi + 1]};
                 gamma[r] = 2 * (du[0] * dw[1] - du[1] * dw[0]);
             }
+            break;
+        }
+        case C_CHAIN: {
+            const nat_chain *ch = &s->chains[c->chain];
+            int cols[16], nc = nat_chain_columns(ch, cols);
+            double row[16] = {0}, ph = NAN, ga = 0;
+            nat_chain_eval(ch, q, qd, phi ? &ph : NULL, jac ? row : NULL, gamma ? &ga : NULL);
+            if (phi) phi[r] = ph;
+            if (jac)
+                for (int k = 0; k < nc; k++)
+                    J(r, cols[k]) += row[k];
+            if (phit) phit[r] = 0;
+            if (gamma) gamma[r] = ga;
             break;
         }
         }

@@ -67,7 +67,8 @@ typedef enum cons_kind {
     C_ROLL_Y,
     C_ROLL_X,
     C_DRIVER,
-    C_ON_LINE
+    C_ON_LINE,
+    C_CHAIN
 } cons_kind;
 
 extern const char *const nat_cons_name[];
@@ -86,9 +87,29 @@ typedef struct cons {
     double cq;    /* angle: d beta / d q_k; rolling: R sense; driver: - */
     double beta0; /* angle: rad; driver: theta0 */
     double omega; /* angle, driver: rad/s */
+    int chain;    /* chain: index into nat_sys.chains */
     const bob_src *src;
     const char *owner; /* element name for messages */
 } cons;
+
+/* A sprocket's absolute angle phi = A(q) + sense q_k (chain.c): the direction of its
+ * angle coordinate's reference axis (the basis vector i -> j of a body; i < 0: the
+ * ground, a constant) plus the coordinate. */
+typedef struct nat_sprocket {
+    int qk;    /* the coordinate's index in q */
+    int sense; /* +1, -1 */
+    int i, j;  /* the reference body's basis points, -1 */
+} nat_sprocket;
+
+/* A chain constraint (chain.c): r_r (nu - phi_r) + r_c (phi_c - nu) + L - c0 = 0. */
+typedef struct nat_chain {
+    int index;       /* the model's chain */
+    int ring, cog;   /* centre points */
+    double r_ring, r_cog; /* m */
+    double sigma;    /* the upper run's branch, +-1 */
+    double c0;       /* m: the drawn configuration's value */
+    nat_sprocket ring_angle, cog_angle;
+} nat_chain;
 
 typedef struct nat_sys {
     const bob_model *m;
@@ -101,6 +122,9 @@ typedef struct nat_sys {
     int nwritten;
     int *wheel_rows; /* per wheel: the row of its y_hub = R constraint */
     int *link_cons;  /* per angle relation: its constraint's index in c */
+    int nchains;     /* chain constraints */
+    nat_chain *chains;
+    int *chain_rows; /* per model chain: the row of its constraint, -1 (a prescribed force) */
 } nat_sys;
 
 /* LU of Phi_d with a fixed pivot order (fixed_lu.c). */
@@ -157,6 +181,7 @@ typedef struct nat {
     double violation, driver_power;
     double *wheel_load;  /* per wheel: the road's normal force (N, > 0 pushing) */
     double *link_torque; /* per angle relation: reaction torque on its vector's body (N m) */
+    double *chain_tension; /* per chain: the constraint's tension (N, > 0 pulling), NAN */
     int *row_k;          /* per constraint row: its place among the rows used, -1 */
     int *wheel_k;        /* per wheel: its y_hub = R row's place among the rows used, -1 */
     bob_solver_stats stats;
@@ -188,6 +213,14 @@ NAT_HIDDEN const cons *nat_worst_constraint(const nat_sys *s, const double *q, d
                                             double *miss);
 NAT_HIDDEN double nat_max_abs(const double *x, int n);
 NAT_HIDDEN void nat_body_mass(const bob_model *m, int body, double blk[4][4], int idx[4]);
+
+/* chain.c */
+NAT_HIDDEN void nat_chain_setup(const bob_model *m, int k, const double *q, nat_chain *ch);
+NAT_HIDDEN int nat_chain_columns(const nat_chain *ch, int *cols);
+/* Residual (m), the Jacobian row's values in nat_chain_columns' order, gamma (m/s^2);
+ * returns 0 when the sprockets overlap (no upper run). */
+NAT_HIDDEN int nat_chain_eval(const nat_chain *ch, const double *q, const double *qd, double *phi,
+                              double *jrow, double *gamma);
 
 /* partition.c */
 NAT_HIDDEN int nat_qr_rank(double *A, int nr, int nc, int *perm);

@@ -82,7 +82,48 @@ int bob_upper_tangent(const double c1[2], double r1, const double c2[2], double 
 int bob_loads_max(const bob_model *m)
 {
     if (!m) return -1;
-    return m->nbodies + 2 * m->nsprings + 2 * m->ntorques + 2 * m->nchains;
+    return m->nbodies + 2 * m->nsprings + 2 * m->ntorques + 2 * m->nchains + 1 + m->nwheels;
+}
+
+/* The drag's force (N, along the road) on its body's centre of mass com, moving at v. */
+static double drag_force(const bob_model *m, const double *pos, const double *vel, double com[2],
+                         double v[2])
+{
+    const bob_resistance *r = &m->resistance;
+    int b = r->drag_body;
+    bob_pose pose = bob_body_pose(m, b, pos);
+    bob_pose_apply(&pose, m->bodies[b].com, com);
+    bob_body_point_velocity(m, b, pos, vel, com, v);
+    double rel = v[0] - r->wind;
+    return -0.5 * r->rho * r->cda * rel * fabs(rel);
+}
+
+/* The rolling resistance's torque (N m, counter-clockwise) on wheel w under load N: it
+ * opposes the rolling, its sign that of the hub's forward speed, smoothed within
+ * ROLL_SPEED_EPS of standstill (a sign function would make the dynamics discontinuous). */
+#define ROLL_SPEED_EPS 0.01 /* m/s */
+static double rolling_torque(const bob_model *m, int w, const double *vel, double N)
+{
+    const bob_wheel *wh = &m->wheels[w];
+    double v = vel[2 * wh->hub];
+    double load = N > 0 ? N : 0.0; /* a lifted wheel rolls freely */
+    return m->resistance.crr * load * wh->radius * v / sqrt(v * v + ROLL_SPEED_EPS * ROLL_SPEED_EPS);
+}
+
+void bob_resistance_power(const bob_model *m, const double *pos, const double *vel,
+                          const double *wheel_load, double *drag, double *rolling)
+{
+    if (drag) *drag = 0;
+    if (rolling) *rolling = 0;
+    if (!m || !pos || !vel) return;
+    if (drag && m->resistance.drag_body >= 0) {
+        double com[2], v[2];
+        *drag = drag_force(m, pos, vel, com, v) * v[0];
+    }
+    if (rolling && wheel_load && m->resistance.crr > 0)
+        for (int w = 0; w < m->nwheels; w++)
+            *rolling += rolling_torque(m, w, vel, wheel_load[w]) *
+                        bob_body_omega(m, m->wheels[w].body, pos, vel);
 }
 
 void bob_spring_state(const bob_model *m, int k, const double *pos, const double *vel,
@@ -155,8 +196,10 @@ double bob_crank_angle(const bob_model *m, const double *pos, const double *vel,
     *rate = NAN;
     if (!m || !pos || !vel) return NAN;
     for (int k = 0; k < m->ntorques; k++)
-        if (m->torques[k].coord >= 0)
-            return coord_angle(m, m->torques[k].coord, pos, vel, rate) - m->torques[k].origin;
+        if (m->torques[k].coord >= 0) {
+            double a = coord_angle(m, m->torques[k].coord, pos, vel, rate) - m->torques[k].origin;
+            return a > M_PI ? a - 2 * M_PI : a <= -M_PI ? a + 2 * M_PI : a;
+        }
     return NAN;
 }
 
@@ -202,6 +245,12 @@ static bob_load *push(bob_load *loads, int *n, int body, bob_load_kind kind, int
 
 int bob_loads_eval(const bob_model *m, const double *pos, const double *vel, double t,
                    bob_load_set set, bob_load *loads)
+{
+    return bob_loads_eval_rolling(m, pos, vel, t, set, NULL, loads);
+}
+
+int bob_loads_eval_rolling(const bob_model *m, const double *pos, const double *vel, double t,
+                           bob_load_set set, const double *wheel_load, bob_load *loads)
 {
     if (!m || !pos || !vel || !loads) return -1;
     int n = 0;
@@ -256,6 +305,18 @@ int bob_loads_eval(const bob_model *m, const double *pos, const double *vel, dou
         lc->f[0] = -f[0];
         lc->f[1] = -f[1];
     }
+    if (m->resistance.drag_body >= 0) {
+        double com[2], v[2], fx = drag_force(m, pos, vel, com, v);
+        bob_load *l = push(loads, &n, m->resistance.drag_body, BOB_LOAD_DRAG,
+                           m->resistance.drag_body);
+        l->p[0] = com[0];
+        l->p[1] = com[1];
+        l->f[0] = fx;
+    }
+    if (wheel_load && m->resistance.crr > 0)
+        for (int w = 0; w < m->nwheels; w++)
+            push(loads, &n, m->wheels[w].body, BOB_LOAD_ROLLING, w)->torque =
+                rolling_torque(m, w, vel, wheel_load[w]);
     return n;
 }
 

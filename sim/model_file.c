@@ -1693,9 +1693,15 @@ static bob_status read_model(loader *L, struct fy_node *root, const bob_load_opt
          * and --theta-origin apply to it; fixed legs need a driver to hold */
         int crank_torque = 0;
         for (int k = 0; k < m->ntorques; k++) crank_torque |= m->torques[k].coord >= 0;
-        if (!crank_torque || hold > 0) {
+        if (!crank_torque) {
             bob_error_set(L->err, m, NULL, "%s needs a model with a driver",
-                          hold > 0 ? "--legs fixed" : hold >= 0 ? "--legs" : "--theta-origin");
+                          hold >= 0 ? "--legs" : "--theta-origin");
+            return BOB_ERR_INPUT;
+        }
+        if (hold > 0) {
+            bob_error_set(L->err, m, NULL,
+                          "--legs fixed needs a model with a driver (this crank is free: its "
+                          "legs move)");
             return BOB_ERR_INPUT;
         }
     }

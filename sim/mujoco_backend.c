@@ -1652,6 +1652,8 @@ static void mujoco_state(const void *ctx, bob_backend_state *out)
     out->driver_power = s->driver_power;
     out->wheel_load = NULL;
     out->link_torque = NULL;
+    out->chain_tension = NULL;
+    out->chain_slack = 0;
 }
 
 static void mujoco_stats(const void *ctx, bob_solver_stats *out)

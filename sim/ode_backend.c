@@ -1112,6 +1112,8 @@ static void ode_state(const void *ctx, bob_backend_state *out)
     out->driver_power = s->driver_power;
     out->wheel_load = NULL; /* one-sided contact: a lift-off stops the run instead */
     out->link_torque = NULL;
+    out->chain_tension = NULL;
+    out->chain_slack = 0;
 }
 
 static void ode_stats(const void *ctx, bob_solver_stats *out)

@@ -67,6 +67,24 @@ static void record(const bob_model *m, const bob_backend_state *st, bob_sample *
             break;
         }
     out->chain_torque = m->nchains ? bob_chain_cog_torque(m, 0, st->pos, st->t) : 0.0;
+    out->chain_tension = m->nchains && st->chain_tension ? st->chain_tension[0] : NAN;
+    out->chain_slack = st->chain_slack;
+    bob_resistance_power(m, st->pos, st->vel, st->wheel_load, &out->drag_power,
+                         &out->rolling_power);
+    out->crank_angle = bob_crank_angle(m, st->pos, st->vel, &out->crank_rate);
+    /* a free crank: the forcing phase is its angle (the torque follows it) */
+    if (!m->ndrivers && isfinite(out->crank_angle)) out->phase = out->crank_angle;
+    out->speed = m->nwheels ? st->vel[2 * m->wheels[0].hub] : 0.0;
+    double mass = 0, momentum = 0;
+    for (int b = 0; b < m->nbodies; b++) {
+        bob_pose pose = bob_body_pose(m, b, st->pos);
+        double c[2], v[2];
+        bob_pose_apply(&pose, m->bodies[b].com, c);
+        bob_body_point_velocity(m, b, st->pos, st->vel, c, v);
+        mass += m->bodies[b].mass;
+        momentum += m->bodies[b].mass * v[0];
+    }
+    out->com_speed = mass > 0 ? momentum / mass : 0.0;
 }
 
 /* Keeps the smallest road load on a wheel. */
@@ -107,6 +125,8 @@ static void energy_balance(bob_run *r)
         double h = s[i].t - s[i - 1].t;
         wd += 0.5 * h * (s[i].driver_power + s[i - 1].driver_power);
         wa += 0.5 * h * (s[i].applied_power + s[i - 1].applied_power);
+        wa += 0.5 * h * (s[i].drag_power + s[i - 1].drag_power); /* the resistances' */
+        wa += 0.5 * h * (s[i].rolling_power + s[i - 1].rolling_power);
         wc += 0.5 * h * (s[i].damper_power + s[i - 1].damper_power);
         double e = s[i].energy - s[0].energy - (wd + wa - wc);
         err = fmax(err, fabs(e));
@@ -531,10 +551,391 @@ static bob_status steady_other_backend(bob_model *m, const bob_run_options *opt,
     return st;
 }
 
+/* ---- the free-running variant's steady state (a chain constraint, a free crank) ------- */
+
+/* The free-running bike is autonomous: its forcing follows the crank's angle, not time, so
+ * its periodic orbit has an unknown period T (one crank revolution). Shooting on the
+ * reduced state x = (z, z') of the independent coordinates (the crank angle theta among
+ * them), with the phase condition theta(0) = theta_0 (the start's crank angle): the
+ * unknowns u are the other 2f - 1 components of x, and the period is the time the crank
+ * takes to turn once from there, the return time to the section theta = theta_0 + 2 pi
+ * (found within the step by cubic Hermite interpolation of theta, the state there by
+ * Hermite interpolation of z and quadratic interpolation of z'). The residual is
+ * G(u) = x(T) - x(0) without theta. Solving for T through the section rather than as a
+ * free unknown keeps the Newton iteration away from the crank's within-stroke
+ * acceleration, which makes x(T) oscillate with T. With match_cadence the period is given
+ * (T = 60 / cadence) and the grade is a further unknown, its equation T(u) = the given T:
+ * the grade at which the rider's torque turns the crank at that mean cadence. Newton's
+ * method, its first Jacobian by forward differences (one return per unknown), later ones
+ * Broyden updates; the state is accepted when every component of G is within steady_tol
+ * of that component's range over the period (the return time: of the period), as for
+ * the constrained model. The accepted orbit is integrated once more over exactly its
+ * period, in N = T / dt (rounded) steps of T / N, for the samples and the measurements. */
+
+typedef struct free_shoot {
+    bob_model *m;
+    const bob_backend_ops *be;
+    bob_reduced *r;
+    int f, crank; /* dimension, the crank angle's place among z */
+    double dt;    /* s */
+    int match;    /* 1: the grade (percent) is an unknown, the period given */
+    double period, theta0;
+    long steps; /* of the last return */
+} free_shoot;
+
+/* x from u (theta_0 in its place). */
+static void free_unpack(const free_shoot *fs, const double *u, double *x)
+{
+    int n = 2 * fs->f, k = 0;
+    for (int c = 0; c < n; c++)
+        x[c] = c == fs->crank ? fs->theta0 : u[k++];
+}
+
+/* The return from u to the section: G(u) into g and the scales of its components (their
+ * ranges over the period) into range; *T the return time. */
+static bob_status free_return(free_shoot *fs, const double *u, double *g, double *range,
+                              double *T, bob_error *err)
+{
+    int f = fs->f, n = 2 * f, nu = fs->match ? n : n - 1;
+    double x[16];
+    free_unpack(fs, u, x);
+    if (fs->match) { /* the grade, and the springs' sag at it, as the statics give it */
+        bob_status st = bob_model_set_operating(fs->m, NAN, NAN, u[n - 1], err);
+        if (st != BOB_OK) return st;
+        bob_initial eq;
+        if ((st = bob_natural_equilibrium(fs->m, &eq, err)) != BOB_OK) return st;
+        bob_initial_free(&eq);
+    }
+    bob_initial init;
+    bob_status st = bob_reduced_state(fs->r, x, x + f, 0.0, &init, err);
+    if (st != BOB_OK) return st;
+    void *ctx = NULL;
+    st = fs->be->create(fs->m, &init, fs->dt, &ctx, err);
+    bob_initial_free(&init);
+    if (st != BOB_OK) return st;
+    double target = fs->theta0 + 2 * M_PI, lo[16], hi[16];
+    double xs[3][16], ts[3]; /* the last three states */
+    long max_steps = (long)ceil(20.0 * fs->period / fs->dt) + 10;
+    bob_backend_state bs;
+    fs->be->state(ctx, &bs);
+    bob_reduced_project(fs->r, bs.pos, bs.vel, xs[2], xs[2] + f);
+    ts[2] = bs.t;
+    memcpy(xs[1], xs[2], sizeof xs[1]);
+    ts[1] = ts[2];
+    for (int c = 0; c < n; c++)
+        lo[c] = hi[c] = xs[2][c];
+    long k;
+    int crossed = 0;
+    for (k = 1; k <= max_steps && st == BOB_OK; k++) {
+        if ((st = bob_check_interrupt(fs->m, bs.t, err)) != BOB_OK) break;
+        if ((st = fs->be->step(ctx, err)) != BOB_OK) break;
+        fs->be->state(ctx, &bs);
+        memcpy(xs[0], xs[1], sizeof xs[0]);
+        memcpy(xs[1], xs[2], sizeof xs[1]);
+        ts[0] = ts[1];
+        ts[1] = ts[2];
+        bob_reduced_project(fs->r, bs.pos, bs.vel, xs[2], xs[2] + f);
+        ts[2] = bs.t;
+        /* the projection reads angles near the reduced system's own state: unwrap the
+         * crank's, which turns once */
+        double turn = xs[2][fs->crank] - xs[1][fs->crank];
+        xs[2][fs->crank] -= 2 * M_PI * floor(turn / (2 * M_PI) + 0.5);
+        for (int c = 0; c < n; c++) {
+            lo[c] = fmin(lo[c], xs[2][c]);
+            hi[c] = fmax(hi[c], xs[2][c]);
+        }
+        if (xs[2][fs->crank] >= target) {
+            crossed = 1;
+            break;
+        }
+    }
+    fs->be->destroy(ctx);
+    if (st != BOB_OK) return st;
+    if (!crossed || k < 3) {
+        bob_error_set(err, fs->m, NULL,
+                      "free-running steady state: the crank did not turn once in %.3g s (the "
+                      "rider's torque cannot keep it turning)",
+                      max_steps * fs->dt);
+        return BOB_ERR_DIVERGED;
+    }
+    fs->steps = k;
+    /* the crossing within the last step: cubic Hermite of theta on [t1, t2], by bisection */
+    double h = ts[2] - ts[1], a = 0, b = 1, s = 0.5;
+    const double *p1 = xs[1], *p2 = xs[2];
+    for (int it = 0; it < 60; it++) {
+        s = 0.5 * (a + b);
+        double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+        double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+        double th = h00 * p1[fs->crank] + h10 * h * p1[f + fs->crank] + h01 * p2[fs->crank] +
+                    h11 * h * p2[f + fs->crank];
+        if (th < target)
+            a = s;
+        else
+            b = s;
+    }
+    double tc = ts[1] + s * h, xc[16];
+    double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+    double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+    for (int c = 0; c < f; c++)
+        xc[c] = h00 * p1[c] + h10 * h * p1[f + c] + h01 * p2[c] + h11 * h * p2[f + c];
+    for (int c = f; c < n; c++) { /* quadratic through the last three */
+        double l0 = (tc - ts[1]) * (tc - ts[2]) / ((ts[0] - ts[1]) * (ts[0] - ts[2]));
+        double l1 = (tc - ts[0]) * (tc - ts[2]) / ((ts[1] - ts[0]) * (ts[1] - ts[2]));
+        double l2 = (tc - ts[0]) * (tc - ts[1]) / ((ts[2] - ts[0]) * (ts[2] - ts[1]));
+        xc[c] = l0 * xs[0][c] + l1 * xs[1][c] + l2 * xs[2][c];
+    }
+    *T = tc;
+    int j = 0;
+    for (int c = 0; c < n; c++) {
+        if (c == fs->crank) continue;
+        g[j] = xc[c] - x[c];
+        range[j] = fmax(hi[c] - lo[c], 1e-9 * fmax(1.0, fabs(x[c])));
+        j++;
+    }
+    if (fs->match) {
+        g[nu - 1] = tc - fs->period;
+        range[nu - 1] = fs->period;
+    }
+    return BOB_OK;
+}
+
+/* The free-running metrics of the period in out (samples 0 .. steps). */
+static void free_metrics(const bob_model *m, bob_run *out)
+{
+    bob_free_metrics *fm = &out->free;
+    const bob_sample *s = out->samples;
+    long N = out->nsamples - 1;
+    double T = s[N].t - s[0].t;
+    memset(fm, 0, sizeof *fm);
+    fm->known = 1;
+    fm->period = T;
+    fm->cadence = 60.0 / T;
+    fm->grade = 100 * m->grade;
+    fm->mean_speed = (s[N].hub_x - s[0].hub_x) / T;
+    fm->speed_min = fm->crank_min = fm->tension_min = INFINITY;
+    fm->speed_max = fm->crank_max = fm->tension_max = -INFINITY;
+    double wr = 0, wd = 0, wdr = 0, wro = 0, wt = 0, crank_mean = 0;
+    for (long i = 0; i <= N; i++) {
+        fm->speed_min = fmin(fm->speed_min, s[i].com_speed);
+        fm->speed_max = fmax(fm->speed_max, s[i].com_speed);
+        double rpm = s[i].crank_rate * 60 / (2 * M_PI);
+        fm->crank_min = fmin(fm->crank_min, rpm);
+        fm->crank_max = fmax(fm->crank_max, rpm);
+        fm->tension_min = fmin(fm->tension_min, s[i].chain_tension);
+        fm->tension_max = fmax(fm->tension_max, s[i].chain_tension);
+        if (i < N && (s[i].chain_slack || s[i].chain_tension < 0)) fm->slack_samples++;
+        if (i == 0) continue;
+        double h = s[i].t - s[i - 1].t;
+        wr += 0.5 * h * (s[i].applied_power + s[i - 1].applied_power);
+        wd += 0.5 * h * (s[i].damper_power + s[i - 1].damper_power);
+        wdr -= 0.5 * h * (s[i].drag_power + s[i - 1].drag_power);
+        wro -= 0.5 * h * (s[i].rolling_power + s[i - 1].rolling_power);
+        wt += 0.5 * h * (s[i].chain_tension + s[i - 1].chain_tension);
+        crank_mean += 0.5 * h * (s[i].crank_rate + s[i - 1].crank_rate);
+    }
+    crank_mean *= 60 / (2 * M_PI) / T;
+    fm->rider_power = wr / T;
+    fm->damper_power = wd / T;
+    fm->drag_power = wdr / T;
+    fm->rolling_power = wro / T;
+    fm->tension_mean = wt / T;
+    fm->damper_share = fm->rider_power > 0 ? fm->damper_power / fm->rider_power : NAN;
+    fm->speed_fluctuation = (fm->speed_max - fm->speed_min) / fm->mean_speed;
+    fm->cadence_fluctuation = (fm->crank_max - fm->crank_min) / crank_mean;
+}
+
+static bob_status simulate_steady_free(bob_model *m, const bob_run_options *opt, bob_run *out,
+                                       bob_error *err)
+{
+    const bob_backend_ops *be = opt->backend ? opt->backend : &bob_backend_natural;
+    if (be != &bob_backend_natural && be != &bob_backend_rmatrix) {
+        bob_error_set(err, m, NULL,
+                      "the free-running steady state runs on the natural solver (--backend "
+                      "natural); %s has no chain constraint here",
+                      be->name);
+        return BOB_ERR_INPUT;
+    }
+    if (!(opt->dt >= BOB_MIN_DT && opt->dt <= BOB_MAX_DT)) {
+        bob_error_set(err, m, NULL, "--dt must be in [%g, %g] s (is %g)", BOB_MIN_DT, BOB_MAX_DT,
+                      opt->dt);
+        return BOB_ERR_INPUT;
+    }
+    int crank_coord = -1;
+    for (int k = 0; k < m->ntorques && crank_coord < 0; k++)
+        crank_coord = m->torques[k].coord;
+    if (crank_coord < 0) {
+        bob_error_set(err, m, NULL,
+                      "--steady of a free-running model needs a torque that follows the crank "
+                      "(torques: angle)");
+        return BOB_ERR_INPUT;
+    }
+    bob_initial eq;
+    bob_status st = start_state(m, opt, &eq, &out->s_eq, err);
+    if (st != BOB_OK) return st;
+    free_shoot fs = {.m = m, .be = be, .match = opt->match_cadence > 0, .dt = opt->dt};
+    if ((st = bob_reduced_new(m, &eq, BOB_LOADS_ALL, &fs.r, err)) != BOB_OK) {
+        bob_initial_free(&eq);
+        return st;
+    }
+    fs.f = bob_reduced_dim(fs.r);
+    fs.crank = -1;
+    for (int c = 0; c < fs.f; c++)
+        if (bob_reduced_coordinate(fs.r, c) == 2 * m->npoints + crank_coord) fs.crank = c;
+    int f = fs.f, n = 2 * f, nu = fs.match ? n : n - 1;
+    double x[16], u[16], g[16], range[16], uprev[16], gprev[16], B[256], T = 0;
+    if (fs.crank < 0 || f > 8) {
+        bob_error_set(err, m, NULL,
+                      "--steady of a free-running model needs the crank angle '%s' among the "
+                      "independent coordinates (independent: in the model file)",
+                      m->coords[crank_coord].name);
+        st = BOB_ERR_INPUT;
+    }
+    double t0 = now_seconds(), residual = INFINITY;
+    long total_steps = 0;
+    int periods = 0;
+    if (st == BOB_OK) {
+        bob_reduced_project(fs.r, eq.pos, eq.vel, x, x + f);
+        fs.theta0 = x[fs.crank];
+        double rate = x[f + fs.crank];
+        if (fs.match) {
+            fs.period = 60.0 / opt->match_cadence;
+            x[f + fs.crank] = 2 * M_PI / fs.period; /* start at the cadence */
+        } else if (!(rate > 0.1)) {
+            bob_error_set(err, m, NULL,
+                          "--steady of a free-running model starts from the crank turning "
+                          "forward: give its rate (initial_velocity: {%s: ...} in rad/s, > 0)",
+                          m->coords[crank_coord].name);
+            st = BOB_ERR_INPUT;
+        } else {
+            fs.period = 2 * M_PI / rate;
+        }
+        int k = 0;
+        for (int c = 0; c < n; c++)
+            if (c != fs.crank) u[k++] = x[c];
+        if (fs.match) u[n - 1] = 100 * m->grade;
+    }
+    int have_jacobian = 0;
+    while (st == BOB_OK && periods < opt->steady_max_periods) {
+        st = free_return(&fs, u, g, range, &T, err);
+        periods++;
+        total_steps += fs.steps;
+        if (st != BOB_OK) break;
+        residual = 0;
+        for (int c = 0; c < nu; c++)
+            residual = fmax(residual, fabs(g[c]) / range[c]);
+        if (residual <= opt->steady_tol) break;
+        if (!have_jacobian) { /* forward differences, one return per unknown */
+            double scale[16];
+            memcpy(scale, range, sizeof scale);
+            for (int j = 0; j < nu && st == BOB_OK; j++) {
+                double up[16], gp[16], rp[16], Tp;
+                memcpy(up, u, sizeof *u * (size_t)nu);
+                double du = fs.match && j == nu - 1 ? 0.01 : 1e-4 * scale[j];
+                up[j] += du;
+                st = free_return(&fs, up, gp, rp, &Tp, err);
+                periods++;
+                total_steps += fs.steps;
+                for (int a = 0; a < nu && st == BOB_OK; a++)
+                    B[a + (size_t)j * nu] = (gp[a] - g[a]) / du;
+            }
+            if (st != BOB_OK) break;
+            have_jacobian = 1;
+        } else { /* Broyden: B += (dg - B du) du^T / du^T du */
+            double du[16], dg[16], dd = 0;
+            for (int k = 0; k < nu; k++) {
+                du[k] = u[k] - uprev[k];
+                dg[k] = g[k] - gprev[k];
+                dd += du[k] * du[k];
+            }
+            for (int a = 0; dd > 0 && a < nu; a++) {
+                double bdu = 0;
+                for (int b = 0; b < nu; b++)
+                    bdu += B[a + b * nu] * du[b];
+                for (int b = 0; b < nu; b++)
+                    B[a + b * nu] += (dg[a] - bdu) * du[b] / dd;
+            }
+        }
+        memcpy(uprev, u, sizeof *u * (size_t)nu);
+        memcpy(gprev, g, sizeof *g * (size_t)nu);
+        double lu[256], step[16];
+        int ipiv[16];
+        memcpy(lu, B, sizeof *lu * (size_t)nu * nu);
+        for (int k = 0; k < nu; k++)
+            step[k] = -g[k];
+        if (LAPACKE_dgesv(LAPACK_COL_MAJOR, nu, 1, lu, nu, ipiv, step, nu) != 0) {
+            bob_error_set(err, m, NULL, "free-running steady state: a singular Jacobian");
+            st = BOB_ERR_DIVERGED;
+            break;
+        }
+        /* the crank's rate and the grade move at most 30 % and 3 points a step */
+        double shrink = 1, w = u[f + fs.crank - 1];
+        if (fabs(step[f + fs.crank - 1]) > 0.3 * fabs(w))
+            shrink = 0.3 * fabs(w) / fabs(step[f + fs.crank - 1]);
+        if (fs.match && fabs(step[nu - 1]) > 3) shrink = fmin(shrink, 3 / fabs(step[nu - 1]));
+        for (int k = 0; k < nu; k++)
+            u[k] += shrink * step[k];
+    }
+    if (st == BOB_OK && !(residual <= opt->steady_tol)) {
+        bob_error_set(err, m, NULL,
+                      "no periodic steady state found in %d periods (residual %.3g, tolerance "
+                      "%.3g): the rider's torque may not keep the crank turning",
+                      periods, residual, opt->steady_tol);
+        st = BOB_ERR_DIVERGED;
+    }
+    /* with the grade solved for, the static equilibrium d(t) is measured from is that
+     * grade's */
+    if (st == BOB_OK && fs.match) {
+        bob_initial eq2;
+        bob_status se = start_state(m, opt, &eq2, &out->s_eq, err);
+        if (se == BOB_OK) {
+            bob_initial_free(&eq);
+            eq = eq2;
+        } else {
+            st = se;
+        }
+    }
+    /* the accepted orbit over exactly its period */
+    if (st == BOB_OK) {
+        long N = lround(T / opt->dt);
+        if (N < 8) N = 8;
+        free_unpack(&fs, u, x);
+        bob_initial_free(&out->initial);
+        st = bob_reduced_state(fs.r, x, x + f, 0.0, &out->initial, err);
+        out->dt = T / (double)N;
+        out->steps_per_rev = (int)N;
+        if (st == BOB_OK) st = integrate(m, be, N, NULL, NULL, opt->keep_states, out, err);
+        if (st == BOB_OK) {
+            total_steps += N;
+            periods++;
+        }
+    }
+    out->steady_seconds = now_seconds() - t0;
+    out->steady_periods = periods;
+    out->steady_residual = residual;
+    if (st == BOB_OK) st = bob_initial_copy(&eq, &out->equilibrium);
+    bob_reduced_free(fs.r);
+    bob_initial_free(&eq);
+    if (st != BOB_OK) return st;
+    out->stats.steps = total_steps;
+    finish(m, out);
+    free_metrics(m, out);
+    return BOB_OK;
+}
+
 static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_run *out,
                                   bob_error *err)
 {
     memset(out, 0, sizeof *out);
+    if (bob_model_free_running(m) && !m->ndrivers) {
+        if (!(opt->steady_tol > 0) || opt->steady_tol > 0.1 || opt->steady_max_periods < 2 ||
+            opt->steady_max_periods > 1000) {
+            bob_error_set(err, m, NULL,
+                          "steady state: the tolerance must be in (0, 0.1] and the periods 2 to "
+                          "1000");
+            return BOB_ERR_INPUT;
+        }
+        return simulate_steady_free(m, opt, out, err);
+    }
     if (!m->ndrivers || m->drivers[0].speed == 0) {
         bob_error_set(err, m, NULL,
                       "--steady needs a model with a driver that turns (its period defines "

@@ -98,6 +98,19 @@ static void all_null(void)
     CHECK(isnan(bob_model_theta_origin_value(NULL, 0, BOB_THETA_TOP)),
           "bob_model_theta_origin_value with NULL pointers");
     CHECK(isnan(bob_model_torque_value(NULL, 0, 0)), "bob_model_torque_value with NULL pointers");
+    CHECK(isnan(bob_model_torque_at(NULL, 0, 0, 0, 0)), "bob_model_torque_at with NULL pointers");
+    CHECK(bob_model_free_running(NULL) == 0, "bob_model_free_running with NULL pointers");
+    CHECK(isnan(bob_torque_now(NULL, 0, NULL, NULL, 0)), "bob_torque_now with NULL pointers");
+    {
+        double rate = 0;
+        CHECK(isnan(bob_crank_angle(NULL, NULL, NULL, &rate)) && isnan(rate),
+              "bob_crank_angle with NULL pointers");
+        CHECK(bob_loads_eval_rolling(NULL, NULL, NULL, 0, BOB_LOADS_ALL, NULL, NULL) == -1,
+              "bob_loads_eval_rolling with NULL pointers");
+        double drag = 1, rolling = 1;
+        bob_resistance_power(NULL, NULL, NULL, NULL, &drag, &rolling);
+        CHECK(drag == 0 && rolling == 0, "bob_resistance_power with NULL pointers");
+    }
     CHECK(bob_body_point_slot(NULL, 0) == -1, "bob_body_point_slot with NULL pointers");
     CHECK(bob_model_body_of_point(NULL, 0) == -1, "bob_model_body_of_point with NULL pointers");
     CHECK(bob_bike_kinematics_with(NULL, 0, 0, 0, NULL, NULL, NULL) == -1,

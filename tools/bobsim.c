@@ -136,22 +136,28 @@ static int write_series(const char *path, const bob_model *m, const bob_run *r)
     if (!f) return BOB_ERR_OUTPUT;
     double c = m->shock >= 0 ? m->springs[m->shock].damping : 0;
     int driver = m->ndrivers > 0, shock = m->shock >= 0, chain = m->nchains > 0, gear = 0;
+    int free_run = bob_model_free_running(m), crank = !driver && r->nsamples > 0 &&
+                                                     isfinite(r->samples[0].crank_angle);
     for (int l = 0; l < m->nlinks; l++)
         gear |= m->links[l].coord >= 0 && m->links[l].ratio != 0;
-    fprintf(f, "t_s%s%s,violation%s%s\n", driver ? ",theta_deg" : "",
+    fprintf(f, "t_s%s%s,violation%s%s%s\n", driver || crank ? ",theta_deg" : "",
             shock ? ",s_m,d_m,ds_dt_m_s,damper_power_W" : "", gear ? ",gear_torque_Nm" : "",
-            chain ? ",chain_torque_Nm" : "");
+            chain && !free_run ? ",chain_torque_Nm" : "",
+            free_run ? ",tension_N,slack,crank_rpm,speed_m_s,drag_power_W,rolling_power_W" : "");
     for (int i = 0; i < r->nsamples; i++) {
         int stop = bob_cli_write_interrupted(f, tmp, path);
         if (stop) return stop;
         const bob_sample *s = &r->samples[i];
         fprintf(f, "%.6f", s->t);
-        if (driver) fprintf(f, ",%.4f", s->phase * 180 / M_PI);
+        if (driver || crank) fprintf(f, ",%.4f", s->phase * 180 / M_PI);
         if (shock)
             fprintf(f, ",%.9f,%.9f,%.9f,%.6f", s->s, s->s - r->s_eq, s->sd, c * s->sd * s->sd);
         fprintf(f, ",%.3e", s->violation);
         if (gear) fprintf(f, ",%.6f", s->gear_torque);
-        if (chain) fprintf(f, ",%.6f", s->chain_torque);
+        if (chain && !free_run) fprintf(f, ",%.6f", s->chain_torque);
+        if (free_run)
+            fprintf(f, ",%.6f,%d,%.6f,%.6f,%.6f,%.6f", s->chain_tension, s->chain_slack,
+                    s->crank_rate * 60 / (2 * M_PI), s->speed, s->drag_power, s->rolling_power);
         fputc('\n', f);
     }
     return bob_cli_commit(f, tmp, path);
@@ -248,6 +254,43 @@ static void print_difference(const char *what, double steady, double proto, cons
         printf(" n/a (a value is not finite)\n");
 }
 
+/* The free-running steady state's account (bob_free_metrics). */
+static void print_free_steady(const bob_model *m, const bob_run *r)
+{
+    const bob_free_metrics *fm = &r->free;
+    printf("%-34s %14s\n", "free-running steady state", "value");
+    printf("%-34s %14.3f\n", "period, one crank turn (s)", fm->period);
+    printf("%-34s %14.3f\n", "mean cadence (rpm)", fm->cadence);
+    printf("%-34s %14.3f\n", "grade (%)", fm->grade);
+    printf("%-34s %14.4f\n", "mean speed (m/s)", fm->mean_speed);
+    printf("%-34s %6.3f to %6.3f\n", "speed within the turn (m/s)", fm->speed_min,
+           fm->speed_max);
+    printf("%-34s %14.3f\n", "speed fluctuation (%)", 100 * fm->speed_fluctuation);
+    printf("%-34s %6.2f to %6.2f\n", "crank speed within the turn (rpm)", fm->crank_min,
+           fm->crank_max);
+    printf("%-34s %14.3f\n", "cadence fluctuation (%)", 100 * fm->cadence_fluctuation);
+    printf("%-34s %14.1f\n", "chain tension, mean (N)", fm->tension_mean);
+    printf("%-34s %6.1f to %6.1f\n", "chain tension, range (N)", fm->tension_min,
+           fm->tension_max);
+    printf("%-34s %14d\n", "samples slack or in compression", fm->slack_samples);
+    printf("%-34s %14.3f\n", "rider's power (W)", fm->rider_power);
+    printf("%-34s %14.4f\n", "damper power (W)", fm->damper_power);
+    printf("%-34s %14.3f\n", "drag power (W)", fm->drag_power);
+    printf("%-34s %14.3f\n", "rolling resistance power (W)", fm->rolling_power);
+    printf("%-34s %14.4f\n", "rider's work lost in the damper (%)", 100 * fm->damper_share);
+    if (m->shock >= 0) {
+        printf("%-34s %14.3f\n", "mean (mm)", r->metrics.mean * 1e3);
+        printf("%-34s %14.3f\n", "amplitude (mm)", r->metrics.amplitude * 1e3);
+        printf("%-34s %14.2f\n", "phase lag (crank deg)", r->metrics.phase_lag_crank_deg);
+    }
+    printf("%-34s %14.2f\n", "wall time to the answer (ms)", r->steady_seconds * 1e3);
+    if (fm->slack_samples)
+        fprintf(stderr,
+                "bobsim: warning: the chain's tension is negative in %d samples of the turn "
+                "(smallest %.1f N)\n",
+                fm->slack_samples, fm->tension_min);
+}
+
 static int cmd_simulate(int argc, char **argv)
 {
     cli c;
@@ -266,16 +309,18 @@ static int cmd_simulate(int argc, char **argv)
     bob_run_options po = o; /* with --steady, the study's protocol beside the steady state */
     po.steady = 0;
     po.revolutions = 4;
+    /* a free crank has no protocol of revolutions: its steady state stands alone */
+    int free_steady = c.steady && bob_model_free_running(m) && !m->ndrivers;
     /* both runs' step counts before either runs */
-    st = bob_run_check_steps(m, &o, &err);
-    if (st == BOB_OK && c.steady) st = bob_run_check_steps(m, &po, &err);
+    st = free_steady ? BOB_OK : bob_run_check_steps(m, &o, &err);
+    if (st == BOB_OK && c.steady && !free_steady) st = bob_run_check_steps(m, &po, &err);
     if (st != BOB_OK) {
         fprintf(stderr, "bobsim: %s\n", err.msg);
         bob_model_free(m);
         return st;
     }
     st = bob_simulate(m, &o, &r, &err);
-    if (st == BOB_OK && c.steady) {
+    if (st == BOB_OK && c.steady && !free_steady) {
         st = bob_simulate(m, &po, &proto, &err);
         if (st != BOB_OK) bob_run_free(&r);
     }
@@ -313,7 +358,8 @@ static int cmd_simulate(int argc, char **argv)
                c.revolutions, r.dt * 1e3, r.steps_per_rev);
     else
         printf("# %.3f s, dt %.4f ms\n", r.dt * (r.nsamples - 1), r.dt * 1e3);
-    if (m->shock >= 0 && r.steps_per_rev && c.steady) {
+    if (free_steady) print_free_steady(m, &r);
+    if (m->shock >= 0 && r.steps_per_rev && c.steady && !free_steady) {
         const bob_metrics *a = &r.metrics, *b = &proto.metrics;
         printf("%-34s %14s %14s %12s\n", "quantity", "steady", "4-rev protocol", "difference");
         print_difference("mean (mm)", a->mean * 1e3, b->mean * 1e3, "%14.3f");

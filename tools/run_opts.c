@@ -44,7 +44,8 @@ void bob_run_opts_help_for(FILE *to, unsigned unused)
             "                        theta) and of the fixed-leg pose is 0: the right crank at\n"
             "                        top dead centre, or horizontal and forward (the angle\n"
             "                        from the frame's x axis); default: as the model file says\n"
-            "  --cadence RPM         crank speed, [%g, %g] rpm\n"
+            "  --cadence RPM         crank speed, [%g, %g] rpm (of a free-running model: the\n"
+            "                        steady state's mean cadence, the grade solved for it)\n"
             "  --torque NM           mean crank torque T0, [0, 1000] N m\n"
             "  --grade PERCENT       road grade, [-50, 50] %%\n"
             "  --param NAME=VALUE    set a parameter of the model file (repeatable)\n",
@@ -246,6 +247,8 @@ bob_run_options bob_run_opts_run(const bob_run_opts *o)
     r.start = o->start;
     r.steady = o->steady;
     r.steady_tol = o->steady_tol;
+    /* a free-running model's --cadence: its steady state's mean cadence (the grade solved) */
+    if (isfinite(o->cadence)) r.match_cadence = o->cadence;
     if (o->backend) r.backend = bob_backend_find(o->backend);
     return r;
 }
@@ -260,7 +263,27 @@ int bob_run_opts_load_err(const bob_run_opts *o, bob_model **out, bob_error *err
     lo.theta_origin = o->theta_origin;
     bob_status st = bob_model_load(o->model, &lo, out, err);
     if (st != BOB_OK) return st;
-    st = bob_model_set_operating(*out, o->cadence, o->torque, o->grade, err);
+    /* a free crank has no cadence to set: --cadence is the steady state's mean cadence,
+     * at which the grade is solved for (bob_run_options.match_cadence) */
+    int free_crank = bob_model_free_running(*out) && !(*out)->ndrivers;
+    if (free_crank && isfinite(o->cadence) && !o->steady) {
+        snprintf(err->msg, sizeof err->msg,
+                 "%s: --cadence of a free-running model (no driver) is the mean cadence of its "
+                 "steady state, at which the grade is solved for: it needs --steady",
+                 o->model);
+        bob_model_free(*out);
+        *out = NULL;
+        return BOB_ERR_INPUT;
+    }
+    if (free_crank && isfinite(o->cadence) &&
+        !(o->cadence >= BOB_MIN_CADENCE_RPM && o->cadence <= BOB_MAX_CADENCE_RPM)) {
+        snprintf(err->msg, sizeof err->msg, "%s: --cadence must be in [%g, %g] rpm (is %g)",
+                 o->model, BOB_MIN_CADENCE_RPM, BOB_MAX_CADENCE_RPM, o->cadence);
+        bob_model_free(*out);
+        *out = NULL;
+        return BOB_ERR_INPUT;
+    }
+    st = bob_model_set_operating(*out, free_crank ? NAN : o->cadence, o->torque, o->grade, err);
     if (st != BOB_OK) {
         bob_model_free(*out);
         *out = NULL;

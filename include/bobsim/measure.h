@@ -35,6 +35,17 @@ typedef struct bob_sample {
                              counter-clockwise; NAN: no gear, or the backend does not say) */
     double chain_torque;  /* torque of the chain's pull on the cog's body about the cog
                              centre (N m, counter-clockwise; 0 without a chain) */
+    /* the free-running variant (docs/free-running.md) */
+    double chain_tension; /* N: a chain constraint's tension (> 0 pulling; NAN: no chain
+                             constraint, or the backend does not say) */
+    int chain_slack;      /* 1: the freewheeling chain is slack (the cog overruns) */
+    double drag_power;    /* W (<= 0): the aerodynamic drag's power */
+    double rolling_power; /* W (<= 0): the rolling resistance's */
+    double crank_angle;   /* rad: theta of a torque that follows the crank, in (-pi, pi]
+                             (NAN without one) */
+    double crank_rate;    /* rad/s: its rate */
+    double speed;         /* m/s: the first wheel's hub's forward speed (0 without wheels) */
+    double com_speed;     /* m/s: the forward speed of the whole model's centre of mass */
 } bob_sample;
 
 typedef struct bob_metrics {

@@ -29,6 +29,8 @@ typedef enum bob_load_kind {
     BOB_LOAD_SPRING,      /* a spring-damper's pull at one of its points (element: the spring) */
     BOB_LOAD_TORQUE,      /* a pedalling torque or its reaction (element: the torque) */
     BOB_LOAD_CHAIN,       /* the chain's pull on the ring or the cog (element: the chain) */
+    BOB_LOAD_DRAG,        /* the aerodynamic drag (element: its body) */
+    BOB_LOAD_ROLLING,     /* a wheel's rolling resistance (element: the wheel) */
 } bob_load_kind;
 
 /* A load on one body: force f applied at the global point p, plus a pure torque. */
@@ -79,9 +81,21 @@ double bob_crank_angle(const bob_model *m, const double *pos, const double *vel,
 /* Upper bound on the number of loads bob_loads_eval writes. */
 int bob_loads_max(const bob_model *m);
 
-/* Evaluates the force elements at time t into loads[], returns their count. */
+/* Evaluates the force elements at time t into loads[], returns their count. The
+ * resistances (bob_resistance) are in BOB_LOADS_ALL: the drag always, the rolling
+ * resistance only through bob_loads_eval_rolling, which knows the wheels' loads. */
 int bob_loads_eval(const bob_model *m, const double *pos, const double *vel, double t,
                    bob_load_set set, bob_load *loads);
+
+/* bob_loads_eval with the road's normal load on each wheel (N, > 0 pushing; the
+ * backend's, per wheel; NULL: no rolling resistance), for the rolling resistance. */
+int bob_loads_eval_rolling(const bob_model *m, const double *pos, const double *vel, double t,
+                           bob_load_set set, const double *wheel_load, bob_load *loads);
+
+/* The power (W, <= 0: what they take from the motion) of the aerodynamic drag and of the
+ * rolling resistance (wheel_load as above; NULL: 0) in a state. */
+void bob_resistance_power(const bob_model *m, const double *pos, const double *vel,
+                          const double *wheel_load, double *drag, double *rolling);
 
 /* Length (m) and rate of change (m/s) of spring k. */
 void bob_spring_state(const bob_model *m, int k, const double *pos, const double *vel,

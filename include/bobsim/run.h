@@ -36,12 +36,38 @@ typedef struct bob_run_options {
     double steady_tol; /* shooting: largest residual of the period map, relative to
                           the motion over a period (-) */
     int steady_max_periods; /* shooting: most periods integrated before giving up */
+    double match_cadence;   /* free-running steady state (a chain constraint): 0, the
+                               period is an unknown (the cadence an output); > 0 (rpm), the
+                               mean cadence is this and the grade is solved for instead */
     int keep_states;        /* 1: keep every step's point positions and velocities
                                (bob_run.states); at most BOB_MAX_KEPT_STATES samples
                                and BOB_MAX_KEPT_VALUES numbers */
 } bob_run_options;
 
 bob_run_options bob_default_run_options(void);
+
+/* The free-running variant's periodic steady state (a chain constraint, a free crank),
+ * over its period, one crank revolution (docs/free-running.md). */
+typedef struct bob_free_metrics {
+    int known;                 /* 1 for a free-running steady state */
+    double period;             /* s: one crank revolution (the shooting's unknown, or set
+                                  by match_cadence) */
+    double cadence;            /* rpm: 60 / period */
+    double grade;              /* %: the grade (solved for with match_cadence) */
+    double mean_speed;         /* m/s: the first hub's distance over the period / period */
+    double speed_min, speed_max;   /* m/s: the centre of mass's forward speed within the
+                                      period (the hubs' differ by the frame's pitching) */
+    double crank_min, crank_max;   /* rpm: the crank's speed within the period */
+    double speed_fluctuation;      /* (max - min) / mean of the speed (-) */
+    double cadence_fluctuation;    /* (max - min) / mean of the crank's speed (-) */
+    double tension_mean, tension_min, tension_max; /* N: the chain's tension */
+    int slack_samples;         /* samples of the period where the chain was slack or its
+                                  tension negative */
+    double rider_power;        /* W: the rider's work over the period / period */
+    double damper_power;       /* W: all dampers' */
+    double drag_power, rolling_power; /* W (>= 0): taken by the resistances */
+    double damper_share;       /* damper_power / rider_power (-) */
+} bob_free_metrics;
 
 typedef struct bob_run {
     double dt;         /* s actually used: a revolution is a whole number of steps */
@@ -71,6 +97,7 @@ typedef struct bob_run {
     int steady_periods;     /* periods integrated, the accepted one included */
     double steady_residual; /* residual of the period map at the accepted state (-) */
     double steady_seconds;  /* wall time of the whole shooting (s) */
+    bob_free_metrics free;  /* the free-running variant's steady state (known 0 otherwise) */
 } bob_run;
 
 /* Runs m (may be updated: sag lengths resolve to free lengths) and measures.

@@ -215,6 +215,9 @@ bob_status bob_excitation_eval(bob_reduced *r, int k, const double *pos, const d
         case BOB_LOAD_CHAIN:
             sh = share_of(out, m, BOB_SHARE_CHAIN, l->element);
             break;
+        case BOB_LOAD_DRAG:
+        case BOB_LOAD_ROLLING:
+            break; /* the free-running variant's resistances: not in the excitation's account */
         case BOB_LOAD_SPRING: {
             /* elastic and damping parts of one tension, in proportion */
             double len, rate;

@@ -87,6 +87,7 @@ void nat_free(nat *s)
     free(s->wheel_load);
     free(s->wheel_k);
     free(s->link_torque);
+    free(s->chain_tension);
     free(s->row_k);
     free(s);
 }
@@ -148,13 +149,14 @@ nat *nat_new(const bob_model *m, const double *q_approx)
     s->wheel_load = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_load);
     s->wheel_k = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_k);
     s->link_torque = calloc((size_t)m->nlinks + 1, sizeof *s->link_torque);
+    s->chain_tension = calloc((size_t)m->nchains + 1, sizeof *s->chain_tension);
     s->row_k = calloc((size_t)nr + 1, sizeof *s->row_k);
     s->qdd_prev = calloc((size_t)n + 1, sizeof *s->qdd_prev);
     if (!s->rows || !s->dep || !s->ind || !s->q || !s->qd || !s->qdd || !s->phi || !s->jac ||
         !s->phit || !s->gamma || !s->Ap || !s->Ai || !s->Ax || !s->map || !s->R || !s->a0 ||
         !s->Q || !s->MR || !s->rhs || !s->loads || !s->z0 || !s->zd0 || !s->zdd0 || !s->tangent ||
         !s->tlu || !s->tpiv || !s->pos || !s->vel || !s->save || !s->qdd_prev || !s->wheel_load ||
-        !s->wheel_k || !s->link_torque || !s->row_k) {
+        !s->wheel_k || !s->link_torque || !s->row_k || !s->chain_tension) {
         nat_free(s);
         return NULL;
     }

@@ -94,7 +94,10 @@ void nat_generalized_forces(nat *s)
     const bob_model *m = s->m;
     memset(s->Q, 0, sizeof *s->Q * (size_t)s->n);
     nat_split_state(m, s->q, s->qd, s->pos, s->vel);
-    int nl = bob_loads_eval(m, s->pos, s->vel, s->t, s->load_set, s->loads);
+    /* the rolling resistance takes the wheels' loads of the last evaluation that found
+     * them (they depend on this one's accelerations) */
+    int nl = bob_loads_eval_rolling(m, s->pos, s->vel, s->t, s->load_set, s->wheel_load,
+                                    s->loads);
     for (int k = 0; k < nl; k++) {
         int idx[4];
         double val[4];
@@ -255,6 +258,19 @@ static double preload_guess(const bob_spring *sp)
     return sp->sag_length * 1.2;
 }
 
+/* 1 when the statics hold coordinate qi where it is: in a free-running model (a chain
+ * constraint) the sprockets' angles, the rider standing on the pedals with the bike held,
+ * as the constrained model's statics hold its driven crank. */
+static int statics_held(const bob_model *m, int qi)
+{
+    for (int k = 0; k < m->nchains; k++) {
+        const bob_chain *c = &m->chains[k];
+        if (c->model != BOB_CHAIN_CONSTRAINT) continue;
+        if (qi == 2 * m->npoints + c->ring_coord || qi == 2 * m->npoints + c->cog_coord) return 1;
+    }
+    return 0;
+}
+
 /* Reduced static forces g = R^T Q (gravity and springs) at independent coordinates z,
  * followed by the sag-length residuals of the springs that have one. */
 static bob_status static_residual(nat *s, const double *x, double *g)
@@ -275,7 +291,7 @@ static bob_status static_residual(nat *s, const double *x, double *g)
         double v = 0;
         for (int r = 0; r < s->n; r++)
             v += s->R[r + (size_t)a * s->n] * s->Q[r];
-        g[a] = v;
+        g[a] = statics_held(m, s->ind[a]) ? 0.0 : v;
     }
     k = 0;
     for (int sp = 0; sp < m->nsprings; sp++) {

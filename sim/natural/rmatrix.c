@@ -95,6 +95,12 @@ static bob_status nat_create(const bob_model *m, const bob_initial *init, double
     double zdd[8];
     if (st == BOB_OK) st = nat_evaluate(s, zdd);
     if (st == BOB_OK) nat_wheel_loads(s);
+    /* the rolling resistance's loads: the start's accelerations with their own (a fixed
+     * point, contracting by ~crr: three passes leave ~1e-6 of the first's error) */
+    for (int pass = 0; pass < 3 && st == BOB_OK && m->resistance.crr > 0; pass++) {
+        st = nat_evaluate(s, zdd);
+        if (st == BOB_OK) nat_wheel_loads(s);
+    }
     if (st != BOB_OK) {
         if (!err->msg[0]) bob_error_set(err, m, NULL, "cannot start the natural-coordinate solver");
         nat_free(s);
@@ -208,6 +214,10 @@ static bob_status try_step(nat *s, const double *q0, const double *qd0, const do
         st = nat_evaluate_at(s, z, zd, zdd);
         s->position_once = 0;
         if (st != BOB_OK) return st;
+        /* the rolling resistance's normal loads follow the iteration: each evaluation takes
+         * those of the one before, so that the accepted one has its own to the Newton
+         * tolerance (the loads depend on the accelerations being solved for) */
+        if (s->m->resistance.crr > 0) nat_wheel_loads(s);
         double dz[8], size = 0, scale = 0;
         for (int c = 0; c < f; c++)
             dz[c] = -(g[c] - zdd[c]);
@@ -280,6 +290,11 @@ void nat_wheel_loads(nat *s)
     nat_solve_dependent_transposed(s, b);
     for (int w = 0; w < s->m->nwheels; w++)
         s->wheel_load[w] = s->wheel_k[w] >= 0 ? -b[s->wheel_k[w]] : NAN;
+    /* a chain constraint's multiplier is its tension (chain.c) */
+    for (int k = 0; k < s->m->nchains; k++) {
+        int row = s->sys->chain_rows[k], at = row >= 0 ? s->row_k[row] : -1;
+        s->chain_tension[k] = at >= 0 ? b[at] : NAN;
+    }
     for (int l = 0; l < s->m->nlinks; l++) {
         const cons *c = &s->sys->c[s->sys->link_cons[l]];
         int k = s->row_k[c->row];
@@ -368,6 +383,8 @@ static void nat_state(const void *ctx, bob_backend_state *out)
     out->driver_power = s->driver_power;
     out->wheel_load = s->m->nwheels ? s->wheel_load : NULL;
     out->link_torque = s->m->nlinks ? s->link_torque : NULL;
+    out->chain_tension = s->m->nchains ? s->chain_tension : NULL;
+    out->chain_slack = 0;
 }
 
 static void nat_stats(const void *ctx, bob_solver_stats *out)

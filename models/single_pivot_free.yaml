@@ -8,7 +8,6 @@
 name: single pivot reference bike, free-running
 
 parameters:
-  cadence: {value: 84, min: 20, max: 200, unit: "rpm", doc: "crank speed (rpm)"}
   torque: {value: 42, min: 0, max: 200, unit: "N m", doc: "mean crank torque T0 (N m); T = T0 (1 - cos 2 theta)"}
   grade: {value: 6, min: -30, max: 30, unit: "%", doc: "road grade (%)"}
   wheel_radius: {value: 0.33, min: 0.25, max: 0.40, unit: "m", doc: "26 x 2.1 in tyre (m)"}
@@ -32,6 +31,7 @@ parameters:
   thigh_mass: {value: 7.2, unit: "kg", doc: "one thigh (kg): 0.100 of body mass"}
   shank_mass: {value: 3.348, unit: "kg", doc: "one shank (kg): 0.0465 of body mass"}
   foot_mass: {value: 1.044, unit: "kg", doc: "one foot and shoe at the pedal (kg): 0.0145 of body mass"}
+  crank_flywheel: {value: 0, min: 0, max: 1000, unit: "kg m^2", doc: "a flywheel on the crank (kg m^2), 0: none; the constrained model's constant cadence is its limit"}
   upper_body_mass: {value: 48.816, unit: "kg", doc: "head, arms and trunk (kg): 72 kg less both legs"}
 
 gravity: {g: 9.81, grade_percent: grade}
@@ -84,6 +84,7 @@ bodies:
     parts:
       - {name: arm, mass: 0.30, com: [0.085, 0], inertia: 0.000723}
       - {name: chainrings and spider, mass: 0.20, com: [0, 0], gyration: 0.065}
+      - {name: flywheel, mass: 0, com: [0, 0], inertia: crank_flywheel}  # none unless set
   right_shank:
     points: [11, 12]       # pedal to knee: shank with the foot's mass at the pedal
     length: shank_length

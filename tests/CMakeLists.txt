@@ -13,6 +13,8 @@ bob_test(test_bike)
 bob_test(test_ode)
 bob_test(test_kinematics)
 bob_test(test_origin)
+# The free-running variant: chain constraint, energy, power balance, tension, slack, flywheel.
+bob_test(test_free)
 # The MuJoCo backend (skipped, exit 77, when bobsim is built without MuJoCo).
 bob_test(test_mujoco)
 set_tests_properties(test_mujoco PROPERTIES SKIP_RETURN_CODE 77)

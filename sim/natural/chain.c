@@ -8,7 +8,7 @@
  * absolute (counter-clockwise) angles of the ring's and the cog's bodies and nu the
  * direction of the run's normal (the tangent points are c + r n(nu) on both circles),
  *
- *     Phi = r_r (nu - phi_r) + r_c (phi_c - nu) + L - C0 = 0,
+ *     Phi = r_r (nu - phi_r) + r_c (phi_c - nu) + L - C0 = 0   (see w below),
  *
  * the ring taking chain in as it turns clockwise (forward pedalling) and the cog paying
  * it out as the wheel turns clockwise. nu and L depend on the centres only: with
@@ -22,6 +22,14 @@
  * of vectors on their bodies, phi = A(q) + sense q_k with A the direction of the
  * coordinate's reference axis (atan2 of a body's basis vector, or a constant for the
  * ground), so the row is smooth over any number of turns.
+ *
+ * The sprockets' circles are their pitch circles (the run's tangent, L, nu), but a
+ * sprocket of N teeth takes N pitches p of chain a turn, so the wrapping terms use
+ * w = N p / (2 pi), a little more than the pitch radius p / (2 sin(pi / N)): the mean
+ * transmission ratio is then exactly the teeth's, as the constrained model's gear
+ * relation has it (the chordal action within a pitch is left out). So
+ * Phi = w_r (nu - phi_r) + w_c (phi_c - nu) + L - C0, and the tension T / w_r for a
+ * torque T on a massless crank.
  *
  * The Jacobian and gamma = Phi'' - Phi_q q'' are analytic. With D' = e.d' (e = d / D)
  * and the non-linear part of D'', (|d'|^2 - D'^2) / D:
@@ -83,9 +91,9 @@ static double sprocket_phi(const nat_sprocket *sp, const double *q, const double
     return a + sp->sense * q[sp->qk];
 }
 
-/* The run's geometry: nu, L and their gradients with respect to d = c_cog - c_ring, and
- * gamma's part of k nu + L, from positions q and velocities qd (may be NULL). Returns 0
- * when the circles overlap too much for an upper run. */
+/* The run's geometry: nu, L and the gradient with respect to d = c_cog - c_ring of
+ * kw nu + L (kw = w_r - w_c), and gamma's part of it, from positions q and velocities qd
+ * (may be NULL). Returns 0 when the circles overlap too much for an upper run. */
 static int run_parts(const nat_chain *ch, const double *q, const double *qd, double *nu,
                      double *len, double grad[2], double *gam)
 {
@@ -100,18 +108,18 @@ static int run_parts(const nat_chain *ch, const double *q, const double *qd, dou
     double L = sqrt(D * D - k * k), e[2] = {d[0] / D, d[1] / D};
     double ga[2], gam_eps;
     double eps = angle_parts(d, dd, ga, &gam_eps);
-    double fD = ch->sigma * k / (D * L), LD = D / L;
+    double fD = ch->sigma * k / (D * L), LD = D / L, kw = ch->w_ring - ch->w_cog;
     *nu = eps + ch->sigma * acos(k / D);
     *len = L;
-    /* gradient of k nu + L */
-    grad[0] = k * (ga[0] + fD * e[0]) + LD * e[0];
-    grad[1] = k * (ga[1] + fD * e[1]) + LD * e[1];
+    /* gradient of kw nu + L */
+    grad[0] = kw * (ga[0] + fD * e[0]) + LD * e[0];
+    grad[1] = kw * (ga[1] + fD * e[1]) + LD * e[1];
     if (gam) {
         double Dd = e[0] * dd[0] + e[1] * dd[1];
         double curv = (dd[0] * dd[0] + dd[1] * dd[1] - Dd * Dd) / D;
         double fDD = -ch->sigma * k * (L * L + D * D) / (D * D * L * L * L);
         double LDD = -k * k / (L * L * L);
-        *gam = k * (gam_eps + fDD * Dd * Dd + fD * curv) + LDD * Dd * Dd + LD * curv;
+        *gam = kw * (gam_eps + fDD * Dd * Dd + fD * curv) + LDD * Dd * Dd + LD * curv;
     }
     return 1;
 }
@@ -124,6 +132,8 @@ void nat_chain_setup(const bob_model *m, int k, const double *q, nat_chain *ch)
     ch->cog = c->cog_centre;
     ch->r_ring = c->ring_radius;
     ch->r_cog = c->cog_radius;
+    ch->w_ring = c->ring_teeth ? c->ring_teeth * c->pitch / (2 * M_PI) : c->ring_radius;
+    ch->w_cog = c->cog_teeth ? c->cog_teeth * c->pitch / (2 * M_PI) : c->cog_radius;
     sprocket_angle(m, c->ring_coord, &ch->ring_angle);
     sprocket_angle(m, c->cog_coord, &ch->cog_angle);
     /* the branch of the upper run: the one whose normal points up */
@@ -167,7 +177,7 @@ int nat_chain_eval(const nat_chain *ch, const double *q, const double *qd, doubl
     }
     double phr = sprocket_phi(&ch->ring_angle, q, qd, gr, gamma ? &gam_r : NULL);
     double phc = sprocket_phi(&ch->cog_angle, q, qd, gc, gamma ? &gam_c : NULL);
-    if (phi) *phi = (ch->r_ring - ch->r_cog) * nu + L - ch->r_ring * phr + ch->r_cog * phc - ch->c0;
+    if (phi) *phi = (ch->w_ring - ch->w_cog) * nu + L - ch->w_ring * phr + ch->w_cog * phc - ch->c0;
     if (jrow) { /* jrow(col) += value: the caller's column-major row, stride given by it */
         jrow[0] = -grun[0];
         jrow[1] = -grun[1];
@@ -175,7 +185,7 @@ int nat_chain_eval(const nat_chain *ch, const double *q, const double *qd, doubl
         jrow[3] = grun[1];
         int n = 4;
         const nat_sprocket *sp[2] = {&ch->ring_angle, &ch->cog_angle};
-        double w[2] = {-ch->r_ring, ch->r_cog};
+        double w[2] = {-ch->w_ring, ch->w_cog};
         const double *g[2] = {gr, gc};
         for (int s = 0; s < 2; s++) {
             if (sp[s]->i >= 0) {
@@ -187,7 +197,7 @@ int nat_chain_eval(const nat_chain *ch, const double *q, const double *qd, doubl
             jrow[n++] = w[s] * sp[s]->sense;
         }
     }
-    if (gamma) *gamma = gam_run - ch->r_ring * gam_r + ch->r_cog * gam_c;
+    if (gamma) *gamma = gam_run - ch->w_ring * gam_r + ch->w_cog * gam_c;
     return 1;
 }
 

@@ -101,11 +101,12 @@ typedef struct nat_sprocket {
     int i, j;  /* the reference body's basis points, -1 */
 } nat_sprocket;
 
-/* A chain constraint (chain.c): r_r (nu - phi_r) + r_c (phi_c - nu) + L - c0 = 0. */
+/* A chain constraint (chain.c): w_r (nu - phi_r) + w_c (phi_c - nu) + L - c0 = 0. */
 typedef struct nat_chain {
     int index;       /* the model's chain */
     int ring, cog;   /* centre points */
-    double r_ring, r_cog; /* m */
+    double r_ring, r_cog; /* m: pitch radii, for the run's tangent */
+    double w_ring, w_cog; /* m: wrapping radii, N pitch / 2 pi with teeth (else the radii) */
     double sigma;    /* the upper run's branch, +-1 */
     double c0;       /* m: the drawn configuration's value */
     nat_sprocket ring_angle, cog_angle;

@@ -587,14 +587,24 @@ bob_status bob_design_create(const char *path, const bob_design_options *o, bob_
         st = BOB_ERR_INPUT;
         goto fail;
     }
-    if (!m->ndrivers || m->shock < 0) {
+    /* a free-running model (a chain constraint, no driver): its autonomous steady state at
+     * the model's grade and torque, the cadence an outcome */
+    int free_running = !m->ndrivers && bob_model_free_running(m);
+    if (free_running && !o->steady) {
+        bob_error_set(err, m, NULL,
+                      "optimize: a free-running model is evaluated at its periodic steady "
+                      "state (no --protocol: its crank has no prescribed revolutions)");
+        st = BOB_ERR_INPUT;
+        goto fail;
+    }
+    if ((!m->ndrivers && !free_running) || m->shock < 0) {
         bob_error_set(err, m, NULL,
                       "optimize: the objective (damper power per crank revolution) needs a "
                       "driver and a shock");
         st = BOB_ERR_INPUT;
         goto fail;
     }
-    if (m->drivers[0].speed > 0) { /* each evaluation's run within the step limit */
+    if (m->ndrivers && m->drivers[0].speed > 0) { /* each evaluation's run within the step limit */
         double per = ceil(2 * M_PI / m->drivers[0].speed / o->dt - 1e-9);
         if (!(o->dt >= BOB_MIN_DT) || !(per * o->revolutions <= (double)BOB_MAX_STEPS)) {
             bob_error_set(err, m, NULL,

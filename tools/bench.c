@@ -1,7 +1,15 @@
 /* tools/bench: wall time of full runs on the backends, printed as CSV (never a test).
  *
  *   bench [MODEL] [--repeat N] [--dt S] [--ref-dt S] [--no-accuracy] [--steady] [--optimize MODEL]
- *         [--paths [--callgrind-optimize]]
+ *         [--paths [--callgrind-optimize]] [--free FREE_MODEL]
+ *
+ * Part 6 ("free", with --free FREE_MODEL, then alone): the free-running steady state of
+ * FREE_MODEL (a chain constraint, a free crank) beside MODEL's constrained steady state
+ * with moving legs, in one run: the best total wall time of N evaluations each (loading,
+ * statics, shooting) at the default step and tolerance; the free one twice, with its
+ * mean cadence matched to 84 rpm (the grade solved for: the study of
+ * docs/free-running.md) and at the grade that gives (the period the only extra unknown);
+ * and the ratios free / constrained.
  *
  * Part 1 ("timing"): for each leg variant and each backend, the best wall time of N
  * repeats of the 4-revolution run at the given step (default: the default run step,
@@ -135,6 +143,67 @@ static bob_status steady_once(const char *path, int hold, double dt, double tol,
     }
     bob_model_free(m);
     return st;
+}
+
+/* One free-running steady evaluation (match_rpm > 0: the grade solved; else at grade,
+ * percent): total wall time (s), power, periods and the grade reached. */
+static bob_status free_once(const char *path, double match_rpm, double grade, double *wall,
+                            double *power, int *periods, double *grade_out)
+{
+    double t0 = now_seconds();
+    bob_load_options lo = bob_default_load_options();
+    bob_model *m;
+    bob_error err = {0};
+    bob_status st = bob_model_load(path, &lo, &m, &err);
+    if (st != BOB_OK) return bob_cli_fail(st, "%s", err.msg);
+    if (!(match_rpm > 0)) st = bob_model_set_operating(m, NAN, NAN, grade, &err);
+    bob_run_options o = bob_default_run_options();
+    o.steady = 1;
+    o.match_cadence = match_rpm;
+    bob_run r;
+    if (st == BOB_OK) st = bob_simulate(m, &o, &r, &err);
+    *wall = now_seconds() - t0;
+    if (st == BOB_OK) {
+        *power = r.metrics.damper_power;
+        *periods = r.steady_periods;
+        *grade_out = r.free.grade;
+        bob_run_free(&r);
+    } else {
+        bob_cli_fail(st, "free-running steady state: %s", err.msg);
+    }
+    bob_model_free(m);
+    return st;
+}
+
+/* Part 6: the free-running steady state's cost against the constrained one's. */
+static int bench_free(const char *path, const char *free_path, int repeat)
+{
+    double best[3] = {INFINITY, INFINITY, INFINITY}, power[3] = {0}, grade = NAN, g;
+    int periods[3] = {0};
+    const bob_run_options d = bob_default_run_options();
+    for (int k = 0; k < repeat && !bob_cli_signal; k++) {
+        double w, p;
+        int per;
+        bob_status st = steady_once(path, 0, d.dt, d.steady_tol, &w, &p, &per);
+        if (st != BOB_OK) return st;
+        if (w < best[0]) best[0] = w, power[0] = p, periods[0] = per;
+        if ((st = free_once(free_path, 84, 0, &w, &p, &per, &g)) != BOB_OK) return st;
+        if (w < best[1]) best[1] = w, power[1] = p, periods[1] = per;
+        grade = g;
+        if ((st = free_once(free_path, 0, grade, &w, &p, &per, &g)) != BOB_OK) return st;
+        if (w < best[2]) best[2] = w, power[2] = p, periods[2] = per;
+    }
+    printf("# free: the free-running steady state against the constrained one (moving legs), "
+           "best total wall time of %d evaluations (load, statics, shooting)\n",
+           repeat);
+    printf("model,variant,grade_percent,periods,best_total_ms,damper_power_W,ratio_to_"
+           "constrained\n");
+    printf("%s,constrained,default,%d,%.3f,%.4f,1\n", path, periods[0], best[0] * 1e3, power[0]);
+    printf("%s,free cadence matched to 84 rpm (grade solved),%.4f,%d,%.3f,%.4f,%.2f\n", free_path,
+           grade, periods[1], best[1] * 1e3, power[1], best[1] / best[0]);
+    printf("%s,free at that grade (period unknown),%.4f,%d,%.3f,%.4f,%.2f\n", free_path, grade,
+           periods[2], best[2] * 1e3, power[2], best[2] / best[0]);
+    return 0;
 }
 
 /* Part 4: the steady state's cost against its accuracy, and modes. */
@@ -414,12 +483,12 @@ int main(int argc, char **argv)
     const char *path = "models/single_pivot.yaml";
     const char *optimize = NULL;
     int repeat = 20, accuracy = 1, steady = 0, paths = 0, callgrind_optimize = 0;
-    const char *measure = NULL, *measure_path = "fast";
+    const char *measure = NULL, *measure_path = "fast", *free_path = NULL;
     double dt = bob_default_run_options().dt, ref_dt = 1.25e-4;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             printf("usage: bench [MODEL] [--repeat N] [--dt S] [--ref-dt S] [--no-accuracy] "
-                   "[--steady] [--optimize MODEL]\n"
+                   "[--steady] [--optimize MODEL] [--free FREE_MODEL]\n"
                    "Wall times of whole runs on both backends, as CSV (default MODEL\n"
                    "models/single_pivot.yaml, from the repository root):\n"
                    "  --repeat N     best of N repeats (default 20)\n"
@@ -434,7 +503,9 @@ int main(int argc, char **argv)
                    "  --callgrind-optimize  with --paths: count the optimization's instructions\n"
                    "  --opt-evals N  the optimization's evaluation budget (default: its own)\n"
                    "  --measure FIG --path reference|fast  one run of FIG (steady, protocol,\n"
-                   "                 optimize) on MODEL, for callgrind\n");
+                   "                 optimize) on MODEL, for callgrind\n"
+                   "  --free F       only the free-running steady state of model F beside\n"
+                   "                 MODEL's constrained one (moving legs), their time ratio\n");
             return 0;
         } else if (strcmp(argv[i], "--steady") == 0) {
             steady = 1;
@@ -452,7 +523,7 @@ int main(int argc, char **argv)
             path = argv[i];
         } else if (strcmp(argv[i], "--repeat") && strcmp(argv[i], "--dt") &&
                    strcmp(argv[i], "--ref-dt") && strcmp(argv[i], "--optimize") &&
-                   strcmp(argv[i], "--opt-evals")) {
+                   strcmp(argv[i], "--opt-evals") && strcmp(argv[i], "--free")) {
             return bob_cli_fail(2, "unknown option '%s' (see --help)", argv[i]);
         } else if (i + 1 >= argc) {
             return bob_cli_fail(2, "option %s needs a value (see --help)", argv[i]);
@@ -469,6 +540,8 @@ int main(int argc, char **argv)
                                     BOB_MAX_DT, argv[i]);
         } else if (strcmp(argv[i], "--optimize") == 0) {
             optimize = argv[++i];
+        } else if (strcmp(argv[i], "--free") == 0) {
+            free_path = argv[++i];
         } else if (strcmp(argv[i], "--opt-evals") == 0) {
             long n;
             if (bob_cli_integer(argv[++i], 1, 100000, &n))
@@ -503,6 +576,21 @@ int main(int argc, char **argv)
         return rc;
     }
     if (paths) return bench_paths(path, optimize, repeat, callgrind_optimize);
+    if (free_path) {
+        bob_model *m;
+        bob_error err = {0};
+        bob_load_options lo = bob_default_load_options();
+        bob_status st = bob_model_load(free_path, &lo, &m, &err);
+        if (st != BOB_OK) return bob_cli_fail(st, "%s", err.msg);
+        int ok = bob_model_free_running(m) && !m->ndrivers;
+        bob_model_free(m);
+        if (!ok)
+            return bob_cli_fail(2, "--free: %s is no free-running model (a chain constraint, "
+                                   "no driver)",
+                                free_path);
+        bob_cli_stop_runs_on_signal();
+        return bench_free(path, free_path, repeat);
+    }
     bob_cli_stop_runs_on_signal();
     const bob_backend_ops *backends[3] = {&bob_backend_natural, &bob_backend_ode,
                                           &bob_backend_mujoco};

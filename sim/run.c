@@ -1114,6 +1114,16 @@ bob_status bob_simulate(bob_model *m, const bob_run_options *opt, bob_run *out, 
     if (!out) return bob_null_arg(err, "bob_simulate", "out");
     memset(out, 0, sizeof *out);
     bob_status st;
+    const bob_backend_ops *be = opt->backend ? opt->backend : &bob_backend_natural;
+    if (bob_model_free_running(m) && be != &bob_backend_natural && be != &bob_backend_rmatrix) {
+        /* the engines do not have the chain constraint yet, and ALI3-P's resistances are
+         * not checked (its energy balance misses): refused, not run wrong */
+        bob_error_set(err, m, NULL,
+                      "the chain constraint (chain.model: constraint) runs on the natural "
+                      "solver's R-matrix method only (--backend natural or rmatrix), not on %s",
+                      be->name);
+        return BOB_ERR_INPUT;
+    }
     if (opt->steady) {
         st = simulate_steady(m, opt, out, err);
     } else {

@@ -68,6 +68,7 @@ $b kinematics models/four_bar.yaml --plot "$into/four_bar_kinematics.png" > /dev
 $b kinematics models/four_bar_optimum.yaml --plot "$into/four_bar_opt_kinematics.png" > /dev/null
 $b kinematics models/four_bar.yaml --vs models/four_bar_optimum.yaml \
   --plot "$into/four_bar_vs_optimum_kinematics.png" > /dev/null
+bash tools/free_running.sh "$into" > /dev/null 2>&1             # free-running.md: free_running_d_theta.png
 $b draw models/single_pivot.yaml --out "$into/single_pivot_drawing.png" > /dev/null
 $b draw models/four_bar_optimum.yaml --vs models/four_bar.yaml \
   --out "$into/four_bar_optimum_vs_initial.png" > /dev/null

@@ -107,7 +107,8 @@ static double rolling_torque(const bob_model *m, int w, const double *vel, doubl
     const bob_wheel *wh = &m->wheels[w];
     double v = vel[2 * wh->hub];
     double load = N > 0 ? N : 0.0; /* a lifted wheel rolls freely */
-    return m->resistance.crr * load * wh->radius * v / sqrt(v * v + ROLL_SPEED_EPS * ROLL_SPEED_EPS);
+    return m->resistance.crr * load * wh->radius * v /
+           sqrt(v * v + ROLL_SPEED_EPS * ROLL_SPEED_EPS);
 }
 
 void bob_resistance_power(const bob_model *m, const double *pos, const double *vel,
@@ -212,8 +213,8 @@ static double torque_sense(const bob_model *m, int k, const double *pos, double 
         double t1[2], t2[2];
         const bob_chain *ch = &m->chains[c];
         (void)t;
-        if (!bob_upper_tangent(&pos[2 * ch->ring_centre], ch->ring_radius,
-                               &pos[2 * ch->cog_centre], ch->cog_radius, t1, t2))
+        if (!bob_upper_tangent(&pos[2 * ch->ring_centre], ch->ring_radius, &pos[2 * ch->cog_centre],
+                               ch->cog_radius, t1, t2))
             return 1.0;
         const double *ctr = &pos[2 * m->chains[c].ring_centre];
         double arm[2] = {t1[0] - ctr[0], t1[1] - ctr[1]};
@@ -307,8 +308,8 @@ int bob_loads_eval_rolling(const bob_model *m, const double *pos, const double *
     }
     if (m->resistance.drag_body >= 0) {
         double com[2], v[2], fx = drag_force(m, pos, vel, com, v);
-        bob_load *l = push(loads, &n, m->resistance.drag_body, BOB_LOAD_DRAG,
-                           m->resistance.drag_body);
+        bob_load *l =
+            push(loads, &n, m->resistance.drag_body, BOB_LOAD_DRAG, m->resistance.drag_body);
         l->p[0] = com[0];
         l->p[1] = com[1];
         l->f[0] = fx;

@@ -1211,9 +1211,9 @@ static bob_status read_springs(loader *L, const item *sec)
 
 static bob_status read_torques(loader *L, const item *sec, int origin_option)
 {
-    static const char *const keys[] = {"body",  "reaction",     "mean",            "ripple",
-                                       "harmonic", "angle", "theta_origin", "max_cadence_rpm",
-                                       NULL};
+    static const char *const keys[] = {"body",         "reaction",        "mean",
+                                       "ripple",       "harmonic",        "angle",
+                                       "theta_origin", "max_cadence_rpm", NULL};
     TRY(check_keys(L, sec, NULL));
     void *iter = NULL;
     const char *name;
@@ -1660,9 +1660,9 @@ static bob_status check_text(loader *L, const item *it, int free)
 static bob_status read_model(loader *L, struct fy_node *root, const bob_load_options *opt)
 {
     static const char *const keys[] = {
-        "name",    "parameters",      "gravity", "points",     "bodies",           "coordinates",
-        "wheels",  "angle_relations", "driver",  "springs",    "torques",          "chain",
-        "shock",   "independent",     "start",   "integrator", "initial_velocity", "benchmark",
+        "name",    "parameters",      "gravity",    "points",     "bodies",           "coordinates",
+        "wheels",  "angle_relations", "driver",     "springs",    "torques",          "chain",
+        "shock",   "independent",     "start",      "integrator", "initial_velocity", "benchmark",
         "sliders", "brake",           "resistance", NULL};
     bob_model *m = L->m;
     item top = {.node = root, .line = 1}, v;
@@ -1692,7 +1692,8 @@ static bob_status read_model(loader *L, struct fy_node *root, const bob_load_opt
         /* a free crank moves the legs and reads its torque's theta_origin: --legs moving
          * and --theta-origin apply to it; fixed legs need a driver to hold */
         int crank_torque = 0;
-        for (int k = 0; k < m->ntorques; k++) crank_torque |= m->torques[k].coord >= 0;
+        for (int k = 0; k < m->ntorques; k++)
+            crank_torque |= m->torques[k].coord >= 0;
         if (!crank_torque) {
             bob_error_set(L->err, m, NULL, "%s needs a model with a driver",
                           hold >= 0 ? "--legs" : "--theta-origin");

@@ -593,8 +593,8 @@ static void free_unpack(const free_shoot *fs, const double *u, double *x)
 
 /* The return from u to the section: G(u) into g and the scales of its components (their
  * ranges over the period) into range; *T the return time. */
-static bob_status free_return(free_shoot *fs, const double *u, double *g, double *range,
-                              double *T, bob_error *err)
+static bob_status free_return(free_shoot *fs, const double *u, double *g, double *range, double *T,
+                              bob_error *err)
 {
     int f = fs->f, n = 2 * f, nu = fs->match ? n : n - 1;
     double x[16];

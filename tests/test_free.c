@@ -103,8 +103,7 @@ static void check_energy(void)
     double s1, s2;
     double e1 = energy_error(0.004, &s1), e2 = energy_error(0.002, &s2);
     CHECK(e1 < 2e-4 * s1, "energy balance at 4 ms: %g J of %g J", e1, s1);
-    CHECK(e1 / e2 > 3.0, "second order: %g J at 4 ms, %g J at 2 ms (ratio %.2f)", e1, e2,
-          e1 / e2);
+    CHECK(e1 / e2 > 3.0, "second order: %g J at 4 ms, %g J at 2 ms (ratio %.2f)", e1, e2, e1 / e2);
 }
 
 static bob_status steady(bob_model *m, double match_rpm, bob_run *r)
@@ -137,8 +136,8 @@ static void check_rigid_balance(void)
     const bob_resistance *rs = &m->resistance;
     double p_in = m->torques[0].mean * w;
     double p_out = mass * g * v * (sin(a) + rs->crr * cos(a)) + 0.5 * rs->rho * rs->cda * v * v * v;
-    CHECK(fabs(p_in - p_out) < 1e-3 * p_in, "rigid bike: rider %.4f W, losses by hand %.4f W",
-          p_in, p_out);
+    CHECK(fabs(p_in - p_out) < 1e-3 * p_in, "rigid bike: rider %.4f W, losses by hand %.4f W", p_in,
+          p_out);
     CHECK_NEAR(v, w * m->wheels[1].radius * c->ring_teeth / c->cog_teeth, 1e-6 * v,
                "rigid bike: speed = cadence x gear x wheel radius");
     CHECK(fm->period > 0.3 && fm->period < 1.5, "a plausible period: %g s", fm->period);
@@ -148,8 +147,8 @@ static void check_rigid_balance(void)
 
 static void check_tension(void)
 {
-    const bob_override ov[] = {{"crank_mass", 0}, {"crank_inertia", 0}, {"wheel_mass", 0},
-                               {"wheel_inertia", 0}};
+    const bob_override ov[] = {
+        {"crank_mass", 0}, {"crank_inertia", 0}, {"wheel_mass", 0}, {"wheel_inertia", 0}};
     bob_model *m = test_load(RIGID, -1, ov, 4);
     bob_run_options o = bob_default_run_options();
     o.duration = 0.7;
@@ -168,8 +167,7 @@ static void check_tension(void)
         worst = fmax(worst, fabs(r.samples[i].chain_tension - expect));
         top = fmax(top, expect);
     }
-    CHECK(top > 1000 && worst < 1e-6 * top, "tension = T / r_ring: worst %g N of %g N", worst,
-          top);
+    CHECK(top > 1000 && worst < 1e-6 * top, "tension = T / r_ring: worst %g N of %g N", worst, top);
     if (st == BOB_OK) bob_run_free(&r);
     bob_model_free(m);
 }
@@ -187,8 +185,8 @@ static void check_slack_reported(void)
         int negative = 0;
         for (int i = 0; i < r.nsamples - 1; i++)
             negative += r.samples[i].chain_tension < 0;
-        CHECK(negative == r.free.slack_samples, "every negative sample counted: %d vs %d",
-              negative, r.free.slack_samples);
+        CHECK(negative == r.free.slack_samples, "every negative sample counted: %d vs %d", negative,
+              r.free.slack_samples);
         bob_run_free(&r);
     }
     bob_model_free(m);

@@ -585,8 +585,9 @@ int main(int argc, char **argv)
         int ok = bob_model_free_running(m) && !m->ndrivers;
         bob_model_free(m);
         if (!ok)
-            return bob_cli_fail(2, "--free: %s is no free-running model (a chain constraint, "
-                                   "no driver)",
+            return bob_cli_fail(2,
+                                "--free: %s is no free-running model (a chain constraint, "
+                                "no driver)",
                                 free_path);
         bob_cli_stop_runs_on_signal();
         return bench_free(path, free_path, repeat);

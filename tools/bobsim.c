@@ -136,8 +136,8 @@ static int write_series(const char *path, const bob_model *m, const bob_run *r)
     if (!f) return BOB_ERR_OUTPUT;
     double c = m->shock >= 0 ? m->springs[m->shock].damping : 0;
     int driver = m->ndrivers > 0, shock = m->shock >= 0, chain = m->nchains > 0, gear = 0;
-    int free_run = bob_model_free_running(m), crank = !driver && r->nsamples > 0 &&
-                                                     isfinite(r->samples[0].crank_angle);
+    int free_run = bob_model_free_running(m),
+        crank = !driver && r->nsamples > 0 && isfinite(r->samples[0].crank_angle);
     for (int l = 0; l < m->nlinks; l++)
         gear |= m->links[l].coord >= 0 && m->links[l].ratio != 0;
     fprintf(f, "t_s%s%s,violation%s%s%s\n", driver || crank ? ",theta_deg" : "",
@@ -263,15 +263,13 @@ static void print_free_steady(const bob_model *m, const bob_run *r)
     printf("%-34s %14.3f\n", "mean cadence (rpm)", fm->cadence);
     printf("%-34s %14.3f\n", "grade (%)", fm->grade);
     printf("%-34s %14.4f\n", "mean speed (m/s)", fm->mean_speed);
-    printf("%-34s %6.3f to %6.3f\n", "speed within the turn (m/s)", fm->speed_min,
-           fm->speed_max);
+    printf("%-34s %6.3f to %6.3f\n", "speed within the turn (m/s)", fm->speed_min, fm->speed_max);
     printf("%-34s %14.3f\n", "speed fluctuation (%)", 100 * fm->speed_fluctuation);
     printf("%-34s %6.2f to %6.2f\n", "crank speed within the turn (rpm)", fm->crank_min,
            fm->crank_max);
     printf("%-34s %14.3f\n", "cadence fluctuation (%)", 100 * fm->cadence_fluctuation);
     printf("%-34s %14.1f\n", "chain tension, mean (N)", fm->tension_mean);
-    printf("%-34s %6.1f to %6.1f\n", "chain tension, range (N)", fm->tension_min,
-           fm->tension_max);
+    printf("%-34s %6.1f to %6.1f\n", "chain tension, range (N)", fm->tension_min, fm->tension_max);
     printf("%-34s %14d\n", "samples slack or in compression", fm->slack_samples);
     printf("%-34s %14.3f\n", "rider's power (W)", fm->rider_power);
     printf("%-34s %14.4f\n", "damper power (W)", fm->damper_power);

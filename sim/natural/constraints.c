@@ -13,9 +13,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *const nat_cons_name[] = {"bar",      "tied point",       "fixed point",       "angle",
-                                     "distance", "rolling (height)", "rolling (no slip)", "driver",
-                                     "slider",   "chain"};
+const char *const nat_cons_name[] = {"bar",
+                                     "tied point",
+                                     "fixed point",
+                                     "angle",
+                                     "distance",
+                                     "rolling (height)",
+                                     "rolling (no slip)",
+                                     "driver",
+                                     "slider",
+                                     "chain"};
 
 /* The columns of q that constraint c's rows can touch; returns their count (<= 8). */
 static int cons_columns(const cons *c, int *cols)

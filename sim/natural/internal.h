@@ -103,12 +103,12 @@ typedef struct nat_sprocket {
 
 /* A chain constraint (chain.c): w_r (nu - phi_r) + w_c (phi_c - nu) + L - c0 = 0. */
 typedef struct nat_chain {
-    int index;       /* the model's chain */
-    int ring, cog;   /* centre points */
+    int index;            /* the model's chain */
+    int ring, cog;        /* centre points */
     double r_ring, r_cog; /* m: pitch radii, for the run's tangent */
     double w_ring, w_cog; /* m: wrapping radii, N pitch / 2 pi with teeth (else the radii) */
-    double sigma;    /* the upper run's branch, +-1 */
-    double c0;       /* m: the drawn configuration's value */
+    double sigma;         /* the upper run's branch, +-1 */
+    double c0;            /* m: the drawn configuration's value */
     nat_sprocket ring_angle, cog_angle;
 } nat_chain;
 

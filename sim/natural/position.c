@@ -96,8 +96,7 @@ void nat_generalized_forces(nat *s)
     nat_split_state(m, s->q, s->qd, s->pos, s->vel);
     /* the rolling resistance takes the wheels' loads of the last evaluation that found
      * them (they depend on this one's accelerations) */
-    int nl = bob_loads_eval_rolling(m, s->pos, s->vel, s->t, s->load_set, s->wheel_load,
-                                    s->loads);
+    int nl = bob_loads_eval_rolling(m, s->pos, s->vel, s->t, s->load_set, s->wheel_load, s->loads);
     for (int k = 0; k < nl; k++) {
         int idx[4];
         double val[4];

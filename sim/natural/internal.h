@@ -23,6 +23,9 @@
  *   on line   cross(r_j - r_i, r_k - r_i)                a slider's point k on the line
  *             through i and j; with an angle row (relative angle fixed) it is a prismatic
  *             joint. Bilinear, so gamma = 2 cross(u', w') is exact.
+ *   chain     w_r (nu - phi_r) + w_c (phi_c - nu) + L - c0  the free-running variant's
+ *             inextensible upper run (chain.c): the sprockets' absolute angles and the run's
+ *             tangent length; its multiplier is the chain's tension
  * Each kind gives its residual, its Jacobian row, Phi_t, and gamma = Phi'' - Phi_q q''
  * (the part of the acceleration equation not proportional to q''), all analytic.
  *

@@ -82,7 +82,49 @@ int bob_upper_tangent(const double c1[2], double r1, const double c2[2], double 
 int bob_loads_max(const bob_model *m)
 {
     if (!m) return -1;
-    return m->nbodies + 2 * m->nsprings + 2 * m->ntorques + 2 * m->nchains;
+    return m->nbodies + 2 * m->nsprings + 2 * m->ntorques + 2 * m->nchains + 1 + m->nwheels;
+}
+
+/* The drag's force (N, along the road) on its body's centre of mass com, moving at v. */
+static double drag_force(const bob_model *m, const double *pos, const double *vel, double com[2],
+                         double v[2])
+{
+    const bob_resistance *r = &m->resistance;
+    int b = r->drag_body;
+    bob_pose pose = bob_body_pose(m, b, pos);
+    bob_pose_apply(&pose, m->bodies[b].com, com);
+    bob_body_point_velocity(m, b, pos, vel, com, v);
+    double rel = v[0] - r->wind;
+    return -0.5 * r->rho * r->cda * rel * fabs(rel);
+}
+
+/* The rolling resistance's torque (N m, counter-clockwise) on wheel w under load N: it
+ * opposes the rolling, its sign that of the hub's forward speed, smoothed within
+ * ROLL_SPEED_EPS of standstill (a sign function would make the dynamics discontinuous). */
+#define ROLL_SPEED_EPS 0.01 /* m/s */
+static double rolling_torque(const bob_model *m, int w, const double *vel, double N)
+{
+    const bob_wheel *wh = &m->wheels[w];
+    double v = vel[2 * wh->hub];
+    double load = N > 0 ? N : 0.0; /* a lifted wheel rolls freely */
+    return m->resistance.crr * load * wh->radius * v /
+           sqrt(v * v + ROLL_SPEED_EPS * ROLL_SPEED_EPS);
+}
+
+void bob_resistance_power(const bob_model *m, const double *pos, const double *vel,
+                          const double *wheel_load, double *drag, double *rolling)
+{
+    if (drag) *drag = 0;
+    if (rolling) *rolling = 0;
+    if (!m || !pos || !vel) return;
+    if (drag && m->resistance.drag_body >= 0) {
+        double com[2], v[2];
+        *drag = drag_force(m, pos, vel, com, v) * v[0];
+    }
+    if (rolling && wheel_load && m->resistance.crr > 0)
+        for (int w = 0; w < m->nwheels; w++)
+            *rolling += rolling_torque(m, w, vel, wheel_load[w]) *
+                        bob_body_omega(m, m->wheels[w].body, pos, vel);
 }
 
 void bob_spring_state(const bob_model *m, int k, const double *pos, const double *vel,
@@ -103,6 +145,7 @@ static int chain_force(const bob_model *m, int k, const double *pos, double t, d
                        double t2[2], double f[2])
 {
     const bob_chain *c = &m->chains[k];
+    if (c->model == BOB_CHAIN_CONSTRAINT) return 0; /* its tension is the solver's */
     if (!bob_upper_tangent(&pos[2 * c->ring_centre], c->ring_radius, &pos[2 * c->cog_centre],
                            c->cog_radius, t1, t2))
         return 0;
@@ -114,14 +157,65 @@ static int chain_force(const bob_model *m, int k, const double *pos, double t, d
     return 1;
 }
 
+/* The value (rad) and rate (rad/s) of angle coordinate c from the point state: the
+ * vector's direction from its reference axis, wrapped to (-pi, pi] (its multiple of 2 pi
+ * is not known here; the torque law is periodic in it). */
+static double coord_angle(const bob_model *m, int c, const double *pos, const double *vel,
+                          double *rate)
+{
+    const bob_coord *co = &m->coords[c];
+    double v[2] = {pos[2 * co->b] - pos[2 * co->a], pos[2 * co->b + 1] - pos[2 * co->a + 1]};
+    double dv[2] = {vel[2 * co->b] - vel[2 * co->a], vel[2 * co->b + 1] - vel[2 * co->a + 1]};
+    double axis = co->axis, w_ref = 0;
+    if (co->ref_body != BOB_GROUND) {
+        bob_pose pose = bob_body_pose(m, co->ref_body, pos);
+        axis += atan2(pose.s, pose.c);
+        w_ref = bob_body_omega(m, co->ref_body, pos, vel);
+    }
+    double v2 = v[0] * v[0] + v[1] * v[1];
+    *rate = co->sense * ((v2 > 0 ? cross2(v, dv) / v2 : 0.0) - w_ref);
+    double a = co->sense * (atan2(v[1], v[0]) - axis);
+    a = fmod(a, 2 * M_PI);
+    if (a <= -M_PI) a += 2 * M_PI;
+    if (a > M_PI) a -= 2 * M_PI;
+    return a;
+}
+
+double bob_torque_now(const bob_model *m, int k, const double *pos, const double *vel, double t)
+{
+    if (!m || !pos || !vel) return NAN;
+    const bob_torque *tq = &m->torques[k];
+    if (tq->coord < 0) return bob_model_torque_value(m, k, t);
+    double rate, theta = coord_angle(m, tq->coord, pos, vel, &rate) - tq->origin;
+    return bob_model_torque_at(m, k, t, theta, rate);
+}
+
+double bob_crank_angle(const bob_model *m, const double *pos, const double *vel, double *rate)
+{
+    double dummy;
+    if (!rate) rate = &dummy;
+    *rate = NAN;
+    if (!m || !pos || !vel) return NAN;
+    for (int k = 0; k < m->ntorques; k++)
+        if (m->torques[k].coord >= 0) {
+            double a = coord_angle(m, m->torques[k].coord, pos, vel, rate) - m->torques[k].origin;
+            return a > M_PI ? a - 2 * M_PI : a <= -M_PI ? a + 2 * M_PI : a;
+        }
+    return NAN;
+}
+
 /* Sense (+1 ccw, -1 cw) of pedalling torque k: a torque on a chain's ring body drives
  * that chain, so it turns opposite to the chain's moment on the ring; others are ccw. */
 static double torque_sense(const bob_model *m, int k, const double *pos, double t)
 {
     for (int c = 0; c < m->nchains; c++) {
         if (m->chains[c].torque != k || m->chains[c].ring_body != m->torques[k].body) continue;
-        double t1[2], t2[2], f[2];
-        if (!chain_force(m, c, pos, t, t1, t2, f)) return 1.0;
+        double t1[2], t2[2];
+        const bob_chain *ch = &m->chains[c];
+        (void)t;
+        if (!bob_upper_tangent(&pos[2 * ch->ring_centre], ch->ring_radius, &pos[2 * ch->cog_centre],
+                               ch->cog_radius, t1, t2))
+            return 1.0;
         const double *ctr = &pos[2 * m->chains[c].ring_centre];
         double arm[2] = {t1[0] - ctr[0], t1[1] - ctr[1]};
         double span[2] = {t2[0] - t1[0], t2[1] - t1[1]};
@@ -152,6 +246,12 @@ static bob_load *push(bob_load *loads, int *n, int body, bob_load_kind kind, int
 
 int bob_loads_eval(const bob_model *m, const double *pos, const double *vel, double t,
                    bob_load_set set, bob_load *loads)
+{
+    return bob_loads_eval_rolling(m, pos, vel, t, set, NULL, loads);
+}
+
+int bob_loads_eval_rolling(const bob_model *m, const double *pos, const double *vel, double t,
+                           bob_load_set set, const double *wheel_load, bob_load *loads)
 {
     if (!m || !pos || !vel || !loads) return -1;
     int n = 0;
@@ -187,7 +287,7 @@ int bob_loads_eval(const bob_model *m, const double *pos, const double *vel, dou
     if (set != BOB_LOADS_ALL) return n;
     for (int k = 0; k < m->ntorques; k++) {
         const bob_torque *tq = &m->torques[k];
-        double value = torque_sense(m, k, pos, t) * bob_model_torque_value(m, k, t);
+        double value = torque_sense(m, k, pos, t) * bob_torque_now(m, k, pos, vel, t);
         push(loads, &n, tq->body, BOB_LOAD_TORQUE, k)->torque = value;
         if (tq->reaction_body != BOB_GROUND)
             push(loads, &n, tq->reaction_body, BOB_LOAD_TORQUE, k)->torque = -value;
@@ -206,6 +306,18 @@ int bob_loads_eval(const bob_model *m, const double *pos, const double *vel, dou
         lc->f[0] = -f[0];
         lc->f[1] = -f[1];
     }
+    if (m->resistance.drag_body >= 0) {
+        double com[2], v[2], fx = drag_force(m, pos, vel, com, v);
+        bob_load *l =
+            push(loads, &n, m->resistance.drag_body, BOB_LOAD_DRAG, m->resistance.drag_body);
+        l->p[0] = com[0];
+        l->p[1] = com[1];
+        l->f[0] = fx;
+    }
+    if (wheel_load && m->resistance.crr > 0)
+        for (int w = 0; w < m->nwheels; w++)
+            push(loads, &n, m->wheels[w].body, BOB_LOAD_ROLLING, w)->torque =
+                rolling_torque(m, w, vel, wheel_load[w]);
     return n;
 }
 
@@ -259,7 +371,7 @@ bob_energy bob_energy_eval(const bob_model *m, const double *pos, const double *
     }
     for (int k = 0; k < m->ntorques; k++) {
         const bob_torque *tq = &m->torques[k];
-        double value = torque_sense(m, k, pos, t) * bob_model_torque_value(m, k, t);
+        double value = torque_sense(m, k, pos, t) * bob_torque_now(m, k, pos, vel, t);
         double w = bob_body_omega(m, tq->body, pos, vel);
         if (tq->reaction_body != BOB_GROUND) w -= bob_body_omega(m, tq->reaction_body, pos, vel);
         e.applied_power += value * w;

@@ -21,6 +21,7 @@ target_sources(bobsim_obj PRIVATE
   measure.c
   run.c
   backend_check.c
+  engine_chain.c
   ode_backend.c
   mujoco_backend.c
   compare.c

@@ -86,6 +86,7 @@
 
 #include "bob_limits.h"
 #include "backend_check.h"
+#include "engine_chain.h"
 #include "mechanics.h"
 
 #include <math.h>
@@ -319,6 +320,8 @@ typedef struct bm_plan {
     int driver_tendon;    /* -1: no driver */
     double driver_sense;  /* tendon = driver_sense x clock */
     double clock_speed;   /* rad/s */
+    int free_running;     /* 1: chain constraints; the wheels get a slide in y too, held by an
+                             equality whose force is the road's normal load */
 } bm_plan;
 
 static void plan_free(bm_plan *p)
@@ -665,6 +668,7 @@ static bob_status make_plan(const bob_model *m, const bob_initial *init, bm_plan
             q[2] = w;
         }
     }
+    p->free_running = bob_model_free_running(m);
     /* tendons: angle relations, then the driver */
     const bob_driver *dr = m->ndrivers ? &m->drivers[0] : NULL;
     bob_status st;
@@ -825,7 +829,7 @@ static void write_body(sbuf *x, const bob_model *m, const bm_plan *p, const bob_
         joint_name(m, b, "x", jn);
         sb_printf(x, "%*s  <joint name=\"%s\" type=\"slide\" axis=\"1 0 0\"/>\n", ind, "", jn);
     }
-    if (p->kind[b] == KIND_PLANAR) {
+    if (p->kind[b] == KIND_PLANAR || (p->kind[b] == KIND_WHEEL && p->free_running)) {
         joint_name(m, b, "y", jn);
         sb_printf(x, "%*s  <joint name=\"%s\" type=\"slide\" axis=\"0 1 0\"/>\n", ind, "", jn);
     }
@@ -905,6 +909,37 @@ static void write_tendon(sbuf *x, const bob_model *m, const bm_tendon *t, int in
     sb_printf(x, "    </fixed>\n");
 }
 
+/* The tendon of chain k's constraint: a fixed tendon over every joint of the tree, whose
+ * coefficients (0 here) bobsim sets before each step to the gradient of the chain's
+ * relation Phi (sim/engine_chain.h), and the offset of its equality (a fixed gear) or its
+ * upper limit (a freewheel: one-sided, the tension >= 0) so that the row's residual is
+ * Phi. The limit has the equalities' softness and a margin of 1e-9 m, so that a run taken
+ * up by the freewheel (Phi = 0) engages as soon as it would stretch. */
+static void write_chain_tendon(sbuf *x, const bob_model *m, const bm_plan *p, int k,
+                               const char *solref, const char *solimp)
+{
+    char jn[NAME_SIZE];
+    if (m->chains[k].freewheel)
+        sb_printf(x,
+                  "    <fixed name=\"tchain%d\" limited=\"true\" range=\"-1000 1000\" "
+                  "margin=\"1e-9\" solreflimit=\"%s\" solimplimit=\"%s\">\n",
+                  k, solref, solimp);
+    else
+        sb_printf(x, "    <fixed name=\"tchain%d\">\n", k);
+    for (int b = 0; b < m->nbodies; b++) {
+        const char *which[4] = {"x", "y", "s", "rz"};
+        int has[4] = {p->kind[b] == KIND_WHEEL || p->kind[b] == KIND_PLANAR,
+                      p->kind[b] == KIND_PLANAR || (p->kind[b] == KIND_WHEEL && p->free_running),
+                      p->kind[b] == KIND_SLIDE || p->kind[b] == KIND_GSLIDE, has_hinge(p->kind[b])};
+        for (int j = 0; j < 4; j++) {
+            if (!has[j]) continue;
+            joint_name(m, b, which[j], jn);
+            sb_printf(x, "      <joint joint=\"%s\" coef=\"0\"/>\n", jn);
+        }
+    }
+    sb_printf(x, "    </fixed>\n");
+}
+
 static bob_status plan_mjcf(const bob_model *m, const bob_initial *init, double dt,
                             const bob_mujoco_options *o, const bm_plan *p, char **xml,
                             bob_error *err)
@@ -930,7 +965,7 @@ static bob_status plan_mjcf(const bob_model *m, const bob_initial *init, double 
               dt, integrator_name(o->integrator), solver_name(o->solver), o->iterations,
               o->tolerance);
     sb_printf(&x, "  <size njmax=\"%d\" nconmax=\"1\"/>\n",
-              3 * p->nclosures + 2 * m->nwheels + p->ntendons + 16);
+              3 * p->nclosures + 3 * m->nwheels + p->ntendons + m->nchains + 16);
     sb_printf(&x, "  <default>\n    <equality solref=\"%s\" solimp=\"%s\"/>\n  </default>\n",
               solref, solimp);
     sb_printf(&x, "  <worldbody>\n");
@@ -944,10 +979,14 @@ static bob_status plan_mjcf(const bob_model *m, const bob_initial *init, double 
             "1\"/>\n    </body>\n",
             CLOCK_INERTIA, CLOCK_INERTIA, CLOCK_INERTIA);
     sb_printf(&x, "  </worldbody>\n");
-    if (p->ntendons > 0) {
+    int nchain = bob_chain_rows_count(m);
+    if (p->ntendons > 0 || nchain > 0) {
         sb_printf(&x, "  <tendon>\n");
         for (int t = 0; t < p->ntendons; t++)
             write_tendon(&x, m, &p->tendon[t], t);
+        for (int k = 0; k < m->nchains; k++)
+            if (m->chains[k].model == BOB_CHAIN_CONSTRAINT)
+                write_chain_tendon(&x, m, p, k, solref, solimp);
         if (p->driver_tendon >= 0)
             sb_printf(&x,
                       "    <fixed name=\"tclock\">\n      <joint joint=\"clock\" coef=\"1\"/>\n    "
@@ -986,6 +1025,18 @@ static bob_status plan_mjcf(const bob_model *m, const bob_initial *init, double 
                   "0\"/>\n",
                   w, jx, jr, -m->wheels[w].radius);
     }
+    if (p->free_running)
+        for (int w = 0; w < m->nwheels; w++) {
+            char jy[NAME_SIZE];
+            joint_name(m, m->wheels[w].body, "y", jy);
+            sb_printf(&x, "    <joint name=\"road%d\" joint1=\"%s\" polycoef=\"0 0 0 0 0\"/>\n", w,
+                      jy);
+        }
+    for (int k = 0; k < m->nchains; k++)
+        if (m->chains[k].model == BOB_CHAIN_CONSTRAINT && !m->chains[k].freewheel)
+            sb_printf(
+                &x, "    <tendon name=\"chain%d\" tendon1=\"tchain%d\" polycoef=\"0 0 0 0 0\"/>\n",
+                k, k);
     if (p->driver_tendon >= 0)
         sb_printf(&x,
                   "    <tendon name=\"driver\" tendon1=\"t%d\" tendon2=\"tclock\" polycoef=\"0 "
@@ -1046,6 +1097,16 @@ const char *bob_mujoco_absent_reason(void)
     return NULL;
 }
 
+/* A chain constraint (the free-running variant): its relation's row, set each step. */
+typedef struct bm_chain {
+    bob_chain_row row;
+    int tendon;          /* its fixed tendon's id */
+    int eq;              /* its equality's id (a fixed gear), -1: the tendon's limit */
+    double lambda;       /* N: the row's tension in the last step (the force of its start) */
+    double lambda_prev;  /* N: the step before */
+    int taut, taut_prev; /* 1: the row carried tension in the last step / the one before */
+} bm_chain;
+
 typedef struct bm_ctx {
     const bob_model *m;
     bm_plan plan;
@@ -1072,6 +1133,14 @@ typedef struct bm_ctx {
     int extrapolate;
     int warn0[mjNWARNING];
     int broken;
+    bm_chain *chain; /* the chain constraints */
+    int nchain;
+    double *chain_tension; /* per model chain: N, reported */
+    int *chain_taut;       /* per model chain: 1 taut, 0 slack */
+    int *road_eq;          /* per wheel: the equality holding its hub's height (free-running) */
+    double *wheel_raw;     /* per wheel: the road's normal load in the last step (N) */
+    double *wheel_load;    /* per wheel: reported at t (extrapolated) */
+    double *jac;           /* 6 nv: scratch for two point Jacobians */
 } bm_ctx;
 
 static char bm_last_message[512];
@@ -1127,6 +1196,13 @@ static void ctx_free(bm_ctx *s)
     free(s->qprev);
     free(s->qwork);
     free(s->loads);
+    free(s->chain);
+    free(s->chain_tension);
+    free(s->chain_taut);
+    free(s->road_eq);
+    free(s->wheel_raw);
+    free(s->wheel_load);
+    free(s->jac);
     free(s);
 }
 
@@ -1382,6 +1458,69 @@ static bob_status load_model(bm_ctx *s, const char *xml, const char *path, bob_e
 }
 
 static bob_status mujoco_step(void *ctx, bob_error *err);
+static int chain_rows(bm_ctx *s);
+
+/* The chain constraints and the wheels' road equalities of the free-running variant: their
+ * ids, the rows at the start, and each chain tendon's inverse weight at the start (MuJoCo
+ * computes it when it compiles, where the coefficients are still 0; it scales the soft
+ * constraint's regularization, as for every other row): J M^-1 J^T. */
+static bob_status chain_setup(bm_ctx *s, const bob_initial *init, bob_error *err)
+{
+    const bob_model *m = s->m;
+    mjModel *mm = s->mm;
+    mjData *d = s->d;
+    char name[NAME_SIZE];
+    for (int w = 0; w <= m->nwheels; w++)
+        s->road_eq[w] = -1;
+    if (s->plan.free_running)
+        for (int w = 0; w < m->nwheels; w++) {
+            snprintf(name, sizeof name, "road%d", w);
+            s->road_eq[w] = find_id(mm, mjOBJ_EQUALITY, name);
+            if (s->road_eq[w] < 0) {
+                bob_error_set(err, m, NULL, "MuJoCo backend: the MJCF lacks the equality %s", name);
+                return BOB_ERR_INPUT;
+            }
+        }
+    for (int k = 0; k < m->nchains; k++) {
+        const bob_chain *ck = &m->chains[k];
+        s->chain_taut[k] = 1;
+        s->chain_tension[k] = NAN; /* a prescribed chain force */
+        if (ck->model != BOB_CHAIN_CONSTRAINT) continue;
+        bm_chain *ch = &s->chain[s->nchain++];
+        snprintf(name, sizeof name, "tchain%d", k);
+        ch->tendon = find_id(mm, mjOBJ_TENDON, name);
+        snprintf(name, sizeof name, "chain%d", k);
+        ch->eq = ck->freewheel ? -1 : find_id(mm, mjOBJ_EQUALITY, name);
+        if (ch->tendon < 0 || (!ck->freewheel && ch->eq < 0) ||
+            (ck->freewheel && !mm->tendon_limited[ch->tendon])) {
+            bob_error_set(err, m, &ck->src,
+                          "MuJoCo backend: the MJCF lacks the chain's tendon or its equality");
+            return BOB_ERR_INPUT;
+        }
+        bob_status st =
+            bob_chain_row_init(m, k, init->pos, s->plan.phi0[ck->ring_body],
+                               s->plan.phi0[ck->cog_body], &ch->row, "MuJoCo backend", err);
+        if (st != BOB_OK) return st;
+        ch->taut = ch->taut_prev = 1;
+    }
+    if (!s->nchain) return BOB_OK;
+    chain_rows(s);
+    mj_fwdPosition(mm, d);
+    int nv = mm->nv;
+    double *x = s->jac, *jrow = s->jac + nv;
+    for (int i = 0; i < s->nchain; i++) {
+        int t = s->chain[i].tendon, adr = mm->tendon_adr[t];
+        memset(jrow, 0, sizeof *jrow * (size_t)nv);
+        for (int w = 0; w < mm->tendon_num[t]; w++)
+            jrow[mm->jnt_dofadr[mm->wrap_objid[adr + w]]] = mm->wrap_prm[adr + w];
+        mj_solveM(mm, d, x, jrow, 1);
+        double iw = 0;
+        for (int k = 0; k < nv; k++)
+            iw += jrow[k] * x[k];
+        mm->tendon_invweight0[t] = iw;
+    }
+    return BOB_OK;
+}
 
 /* The leapfrog start (Euler and implicit). Read as leapfrog, the qvel MuJoCo carries is
  * the joint rates of the half step before the current time; starting it with qdot(0) is
@@ -1409,8 +1548,26 @@ static bob_status half_kick(bm_ctx *s, bob_error *err)
     memcpy(pos, s->pos, sizeof *save * (size_t)n2);
     memcpy(vel, s->vel, sizeof *save * (size_t)n2);
     double time = d->time, violation = s->violation, angle = s->angle_now;
+    bm_chain *rows = malloc(sizeof *rows * ((size_t)s->nchain + 1));
+    if (!rows) {
+        free(save);
+        bob_error_set(err, s->m, NULL, "MuJoCo backend: out of memory");
+        return BOB_ERR_INTERNAL;
+    }
+    memcpy(rows, s->chain, sizeof *rows * (size_t)s->nchain);
     bob_status st = mujoco_step(s, err);
     if (st == BOB_OK) {
+        /* the chains' rows as at t = 0; their tensions and the road's loads the trial
+         * step's, those of t = 0 */
+        for (int i = 0; i < s->nchain; i++) {
+            bm_chain *ch = &s->chain[i];
+            ch->row = rows[i].row;
+            ch->taut_prev = ch->taut;
+            ch->lambda_prev = ch->lambda;
+            s->chain_tension[ch->row.chain] = ch->lambda;
+        }
+        for (int w = 0; w < s->m->nwheels; w++)
+            s->wheel_load[w] = s->wheel_raw[w];
         for (int i = 0; i < nv; i++)
             d->qvel[i] = qvel[i] - 0.5 * (d->qvel[i] - qvel[i]);
         memcpy(d->qpos, qpos, sizeof *save * (size_t)nq);
@@ -1431,6 +1588,7 @@ static bob_status half_kick(bm_ctx *s, bob_error *err)
         s->max_angle = s->max_slip = 0;
         s->angle_now = angle;
     }
+    free(rows);
     free(save);
     return st;
 }
@@ -1470,9 +1628,16 @@ static bob_status create_common(const bob_model *m, const bob_initial *init, dou
     s->pos = calloc((size_t)np * 2, sizeof(double));
     s->vel = calloc((size_t)np * 2, sizeof(double));
     s->loads = calloc((size_t)bob_loads_max(m) + 1, sizeof *s->loads);
+    s->chain = calloc((size_t)m->nchains + 1, sizeof *s->chain);
+    s->chain_tension = calloc((size_t)m->nchains + 1, sizeof(double));
+    s->chain_taut = calloc((size_t)m->nchains + 1, sizeof(int));
+    s->road_eq = calloc((size_t)m->nwheels + 1, sizeof(int));
+    s->wheel_raw = calloc((size_t)m->nwheels + 1, sizeof(double));
+    s->wheel_load = calloc((size_t)m->nwheels + 1, sizeof(double));
     if (!s->mbody || !s->jx || !s->jy || !s->jr || !s->djx || !s->djr || !s->js || !s->djs ||
         !s->slider_rel0 || !s->site || !s->point_body || !s->point_k || !s->slip0 || !s->pos ||
-        !s->vel || !s->loads) {
+        !s->vel || !s->loads || !s->chain || !s->chain_tension || !s->chain_taut || !s->road_eq ||
+        !s->wheel_raw || !s->wheel_load) {
         ctx_free(s);
         bob_error_set(err, m, NULL, "MuJoCo backend: out of memory");
         return BOB_ERR_INTERNAL;
@@ -1495,7 +1660,8 @@ static bob_status create_common(const bob_model *m, const bob_initial *init, dou
     }
     s->qprev = calloc((size_t)s->mm->nv + 1, sizeof(double));
     s->qwork = calloc((size_t)s->mm->nv + 1, sizeof(double));
-    if (!s->qprev || !s->qwork) {
+    s->jac = calloc((size_t)s->mm->nv * 6 + 1, sizeof(double));
+    if (!s->qprev || !s->qwork || !s->jac) {
         ctx_free(s);
         bob_error_set(err, m, NULL, "MuJoCo backend: out of memory");
         return BOB_ERR_INTERNAL;
@@ -1531,6 +1697,10 @@ static bob_status create_common(const bob_model *m, const bob_initial *init, dou
     }
     for (int k = 0; k < m->nsliders; k++)
         s->slider_rel0[k] = slider_angle(s, k);
+    if ((st = chain_setup(s, init, err)) != BOB_OK) {
+        ctx_free(s);
+        return st;
+    }
     memcpy(s->warn0, (int[mjNWARNING]){0}, sizeof s->warn0);
     for (int i = 0; i < mjNWARNING; i++)
         s->warn0[i] = d->warning[i].number;
@@ -1560,6 +1730,94 @@ bob_status bob_mujoco_create_from_file(const bob_model *m, const bob_initial *in
     return create_common(m, init, dt, path, ctx, err);
 }
 
+/* Before a step: each chain's row. The tendon's coefficients become the gradient of Phi
+ * in the joint coordinates (the run's direction e on the two tangent points' Jacobians:
+ * dPhi/dt = e . (v_cog(t2) - v_ring(t1))), and the offset of its equality, or its upper
+ * limit, is set so that the row's residual is Phi itself. 0 when a chain has no run. */
+static int chain_rows(bm_ctx *s)
+{
+    const bob_model *m = s->m;
+    mjModel *mm = s->mm;
+    const mjData *d = s->d;
+    int nv = mm->nv;
+    for (int i = 0; i < s->nchain; i++) {
+        bm_chain *ch = &s->chain[i];
+        const bob_chain *ck = &m->chains[ch->row.chain];
+        if (!bob_chain_row_eval(m, s->pos, body_phi(s, ck->ring_body), body_phi(s, ck->cog_body),
+                                &ch->row))
+            return 0;
+        mjtNum p1[3] = {ch->row.t1[0], ch->row.t1[1], 0}, p2[3] = {ch->row.t2[0], ch->row.t2[1], 0};
+        mjtNum *j1 = s->jac, *j2 = s->jac + 3 * nv;
+        mj_jac(mm, d, j1, NULL, p1, s->mbody[ck->ring_body]);
+        mj_jac(mm, d, j2, NULL, p2, s->mbody[ck->cog_body]);
+        int t = ch->tendon, adr = mm->tendon_adr[t];
+        double len = 0;
+        for (int w = 0; w < mm->tendon_num[t]; w++) {
+            int jnt = mm->wrap_objid[adr + w], dof = mm->jnt_dofadr[jnt];
+            double c =
+                ch->row.e[0] * (j2[dof] - j1[dof]) + ch->row.e[1] * (j2[nv + dof] - j1[nv + dof]);
+            mm->wrap_prm[adr + w] = c;
+            len += c * d->qpos[mm->jnt_qposadr[jnt]];
+        }
+        if (ch->eq >= 0) {
+            mm->eq_data[mjNEQDATA * ch->eq] = len - mm->tendon_length0[t] - ch->row.phi;
+        } else {
+            mm->tendon_range[2 * t + 1] = len - ch->row.phi; /* the limit's distance is -Phi */
+            mm->tendon_range[2 * t] = mm->tendon_range[2 * t + 1] - 1000.0;
+        }
+    }
+    return 1;
+}
+
+/* The force (efc_force) of the constraint row of the given type and object, 0 if none is
+ * active. */
+static double efc_force_of(const mjData *d, int type, int id)
+{
+    for (int i = 0; i < d->nefc; i++)
+        if (d->efc_type[i] == type && d->efc_id[i] == id) return d->efc_force[i];
+    return 0.0;
+}
+
+/* After a step: the chains' tensions and the road's loads (the rows' forces, those of the
+ * step's start, extrapolated a whole step to its end while a chain stays taut), the
+ * freewheel taking up a slack run, the chain's residual in the violation. 0 when a chain
+ * has no run. */
+static int chain_update(bm_ctx *s)
+{
+    const bob_model *m = s->m;
+    const mjData *d = s->d;
+    for (int w = 0; w < m->nwheels && s->road_eq[0] >= 0; w++) {
+        double n = efc_force_of(d, mjCNSTR_EQUALITY, s->road_eq[w]); /* N, > 0 pushing up */
+        s->wheel_load[w] = s->extrapolate && s->steps > 1 ? 2 * n - s->wheel_raw[w] : n;
+        s->wheel_raw[w] = n;
+    }
+    for (int i = 0; i < s->nchain; i++) {
+        bm_chain *ch = &s->chain[i];
+        const bob_chain *ck = &m->chains[ch->row.chain];
+        /* the generalized force of the row is -lambda grad Phi: the equality's force is
+         * -lambda, the upper limit's (whose Jacobian is -grad Phi) lambda */
+        double lam = ch->eq >= 0 ? -efc_force_of(d, mjCNSTR_EQUALITY, ch->eq)
+                                 : efc_force_of(d, mjCNSTR_LIMIT_TENDON, ch->tendon);
+        ch->lambda_prev = ch->lambda;
+        ch->taut_prev = ch->taut;
+        ch->lambda = lam;
+        ch->taut = !ck->freewheel || lam > 0;
+        if (!bob_chain_row_eval(m, s->pos, body_phi(s, ck->ring_body), body_phi(s, ck->cog_body),
+                                &ch->row))
+            return 0;
+        if (ck->freewheel && !ch->taut && ch->row.phi < 0) {
+            ch->row.c0 += ch->row.phi; /* the cog overran: the freewheel takes the slack up */
+            ch->row.phi = 0;
+        }
+        int both = ch->taut && ch->taut_prev && s->extrapolate && s->steps > 1;
+        s->chain_tension[ch->row.chain] = both ? 2 * lam - ch->lambda_prev : lam;
+        s->chain_taut[ch->row.chain] = ch->taut;
+        double gap = ck->freewheel ? fmax(ch->row.phi, 0.0) : fabs(ch->row.phi);
+        s->violation = fmax(s->violation, gap);
+    }
+    return 1;
+}
+
 static bob_status step_guarded(bm_ctx *s, bob_error *err)
 {
     const bob_model *m = s->m;
@@ -1581,6 +1839,8 @@ static bob_status step_guarded(bm_ctx *s, bob_error *err)
         x[1] += l->f[1];
         x[5] += l->torque + (l->p[0] - c[0]) * l->f[1] - (l->p[1] - c[1]) * l->f[0];
     }
+    if (s->nchain && !chain_rows(s))
+        return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's sprockets overlap");
     mj_step(mm, d);
     s->solver_iterations += d->solver_iter;
     for (int i = 0; i < mjNWARNING; i++)
@@ -1600,6 +1860,7 @@ static bob_status step_guarded(bm_ctx *s, bob_error *err)
     s->t += s->h;
     s->steps++;
     read_state(s);
+    if (!chain_update(s)) return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's sprockets overlap");
     if (!(s->violation <= MAX_GAP))
         return fail_at(s, err, BOB_ERR_DIVERGED,
                        "the joints came apart (largest gap %.3g m; the step is too large, the "
@@ -1650,8 +1911,12 @@ static void mujoco_state(const void *ctx, bob_backend_state *out)
     out->vel = s->vel;
     out->violation = s->violation;
     out->driver_power = s->driver_power;
-    out->wheel_load = NULL;
+    out->wheel_load = s->road_eq[0] >= 0 ? s->wheel_load : NULL; /* free-running only */
     out->link_torque = NULL;
+    out->chain_tension = s->nchain ? s->chain_tension : NULL;
+    out->chain_slack = 0;
+    for (int k = 0; k < s->m->nchains; k++)
+        out->chain_slack |= !s->chain_taut[k];
 }
 
 static void mujoco_stats(const void *ctx, bob_solver_stats *out)

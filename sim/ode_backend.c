@@ -102,6 +102,7 @@
 
 #include "bob_limits.h"
 #include "backend_check.h"
+#include "engine_chain.h"
 #include "mechanics.h"
 
 #include <math.h>
@@ -134,6 +135,16 @@ typedef struct ode_motor {
     dJointFeedback fb;
 } ode_motor;
 
+/* A chain constraint (the free-running variant): its row, rebuilt every step. */
+typedef struct ode_chain {
+    bob_chain_row row;
+    dJointFeedback fb;
+    double lambda;       /* N: the row's tension in the last step (the force of its start) */
+    double lambda_prev;  /* N: the step before */
+    double tension;      /* N: reported at t (extrapolated to the step's end) */
+    int taut, taut_prev; /* 1: the row carried tension in the last step / the one before */
+} ode_chain;
+
 typedef struct ode_ctx {
     const bob_model *m;
     dWorldID world;
@@ -160,6 +171,13 @@ typedef struct ode_ctx {
     int broken;          /* 1: an ODE error abandoned the world (no further steps) */
     bob_ode_options opt; /* the settings at create */
     dThreadingImplementationID threading; /* the world's own (self-threaded) job queue */
+    ode_chain *chain;                     /* the chain constraints */
+    int nchain;
+    double *chain_tension;    /* per model chain: N, reported (0 for a chain that is a force) */
+    int *chain_taut;          /* per model chain: 1 the chain pulls, 0 it is slack (freewheeling) */
+    dJointFeedback *wheel_fb; /* per wheel: the rolling contact's reaction in the last step */
+    double *wheel_raw;        /* per wheel: the road's normal load in the last step (N) */
+    double *wheel_load;       /* per wheel: reported at t (extrapolated), free-running only */
 } ode_ctx;
 
 /* ---- options ------------------------------------------------------------------------- */
@@ -496,6 +514,12 @@ static void ctx_free(ode_ctx *s)
     free(s->vraw);
     free(s->vprev);
     free(s->loads);
+    free(s->chain);
+    free(s->chain_tension);
+    free(s->chain_taut);
+    free(s->wheel_fb);
+    free(s->wheel_raw);
+    free(s->wheel_load);
     free(s);
 }
 
@@ -742,6 +766,17 @@ static bob_status build(ode_ctx *s, const bob_initial *init, bob_error *err)
         const bob_wheel *wh = &m->wheels[w];
         s->slip0[w] = init->pos[2 * wh->hub] + wh->radius * s->phi[wh->body];
     }
+    for (int k = 0; k < m->nchains; k++) {
+        const bob_chain *c = &m->chains[k];
+        s->chain_taut[k] = 1;
+        s->chain_tension[k] = NAN; /* a prescribed chain force */
+        if (c->model != BOB_CHAIN_CONSTRAINT) continue;
+        ode_chain *ch = &s->chain[s->nchain++];
+        bob_status st = bob_chain_row_init(m, k, init->pos, s->phi[c->ring_body],
+                                           s->phi[c->cog_body], &ch->row, "ODE backend", err);
+        if (st != BOB_OK) return st;
+        ch->taut = ch->taut_prev = 1;
+    }
     return add_motors(s, err);
 }
 
@@ -773,8 +808,26 @@ static bob_status half_kick(ode_ctx *s, bob_error *err)
     memcpy(&save[15 * nb], s->vel, sizeof *save * (size_t)n2);
     memcpy(&save[15 * nb + n2], s->pos, sizeof *save * (size_t)n2);
     double t = s->t, violation = s->violation;
+    ode_chain *rows = malloc(sizeof *rows * ((size_t)s->nchain + 1));
+    if (!rows) {
+        free(save);
+        return BOB_ERR_INTERNAL;
+    }
+    memcpy(rows, s->chain, sizeof *rows * (size_t)s->nchain);
     bob_status st = ode_step(s, err);
     if (st == BOB_OK) {
+        /* the chains' rows as at t = 0, their tensions and the road's loads the trial
+         * step's, those of t = 0 */
+        for (int i = 0; i < s->nchain; i++) {
+            ode_chain *ch = &s->chain[i];
+            ch->row = rows[i].row;
+            ch->taut_prev = ch->taut;
+            ch->lambda_prev = ch->lambda;
+            ch->tension = ch->lambda;
+            s->chain_tension[ch->row.chain] = ch->tension;
+        }
+        for (int w = 0; w < m->nwheels; w++)
+            s->wheel_load[w] = s->wheel_raw[w];
         for (int b = 0; b < nb; b++) {
             const double *x = &save[15 * b];
             const dReal *v = dBodyGetLinearVel(s->body[b]), *w = dBodyGetAngularVel(s->body[b]);
@@ -798,6 +851,7 @@ static bob_status half_kick(ode_ctx *s, bob_error *err)
          * was only a placeholder) */
         s->driver_power = s->power_raw;
     }
+    free(rows);
     free(save);
     return st;
 }
@@ -836,9 +890,16 @@ static bob_status ode_create(const bob_model *m, const bob_initial *init, double
     s->vraw = calloc((size_t)nb * 3, sizeof *s->vraw);
     s->vprev = calloc((size_t)nb * 3, sizeof *s->vprev);
     s->loads = calloc((size_t)bob_loads_max(m) + 1, sizeof *s->loads);
+    s->chain = calloc((size_t)m->nchains + 1, sizeof *s->chain);
+    s->chain_tension = calloc((size_t)m->nchains + 1, sizeof *s->chain_tension);
+    s->chain_taut = calloc((size_t)m->nchains + 1, sizeof *s->chain_taut);
+    s->wheel_fb = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_fb);
+    s->wheel_raw = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_raw);
+    s->wheel_load = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_load);
     if (!s->body || !s->phi || !s->raw || !s->offset || !s->point_body || !s->point_slot ||
         !s->slip0 || !s->motor || !s->slider_rel0 || !s->pos || !s->vel || !s->vraw || !s->vprev ||
-        !s->loads) {
+        !s->loads || !s->chain || !s->chain_tension || !s->chain_taut || !s->wheel_fb ||
+        !s->wheel_raw || !s->wheel_load) {
         ctx_free(s);
         bob_error_set(err, m, NULL, "ODE backend: out of memory");
         return BOB_ERR_INTERNAL;
@@ -905,6 +966,43 @@ static void flatten(dBodyID b)
     dBodySetAngularVel(b, 0.0, 0.0, w[2]);
 }
 
+/* After a step: the chains' tensions (the rows' reactions, forces of the step's start,
+ * extrapolated a whole step to its end like the motors' power while the chain stays taut),
+ * the freewheel taking up a slack run, the chain's residual in the violation, and the
+ * road's normal loads (the rolling contacts' reactions, extrapolated the same way). 0 when
+ * a chain has no upper run. */
+static int chain_update(ode_ctx *s)
+{
+    const bob_model *m = s->m;
+    for (int w = 0; w < m->nwheels; w++) {
+        double n = s->wheel_fb[w].f1[1]; /* N: the road's push on the wheel */
+        s->wheel_load[w] = s->steps > 1 ? 2 * n - s->wheel_raw[w] : n;
+        s->wheel_raw[w] = n;
+    }
+    for (int i = 0; i < s->nchain; i++) {
+        ode_chain *ch = &s->chain[i];
+        const bob_chain *ck = &m->chains[ch->row.chain];
+        double lam = ch->fb.f1[0] * ch->row.e[0] + ch->fb.f1[1] * ch->row.e[1];
+        ch->lambda_prev = ch->lambda;
+        ch->taut_prev = ch->taut;
+        ch->lambda = lam;
+        ch->taut = !ck->freewheel || lam > 0;
+        if (!bob_chain_row_eval(m, s->pos, s->phi[ck->ring_body], s->phi[ck->cog_body], &ch->row))
+            return 0;
+        if (ck->freewheel && !ch->taut && ch->row.phi < 0) {
+            ch->row.c0 += ch->row.phi; /* the cog overran: the freewheel takes the slack up */
+            ch->row.phi = 0;
+        }
+        int both = ch->taut && ch->taut_prev && s->steps > 1;
+        ch->tension = both ? 2 * lam - ch->lambda_prev : lam;
+        s->chain_tension[ch->row.chain] = ch->tension;
+        s->chain_taut[ch->row.chain] = ch->taut;
+        double gap = ck->freewheel ? fmax(ch->row.phi, 0.0) : fabs(ch->row.phi);
+        s->violation = fmax(s->violation, gap);
+    }
+    return 1;
+}
+
 static bob_status ode_step_guarded(void *ctx, bob_error *err)
 {
     ode_ctx *s = ctx;
@@ -965,6 +1063,45 @@ static bob_status ode_step_guarded(void *ctx, bob_error *err)
                            wh->name);
         dJointID j = dJointCreateContact(s->world, s->contacts, &c);
         dJointAttach(j, s->body[wh->body], 0);
+        dJointSetFeedback(j, &s->wheel_fb[w]);
+    }
+    /* the chain constraints: one row each along the run, at the ring's tangent point */
+    for (int i = 0; i < s->nchain; i++) {
+        ode_chain *ch = &s->chain[i];
+        const bob_chain *ck = &m->chains[ch->row.chain];
+        if (!bob_chain_row_eval(m, s->pos, s->phi[ck->ring_body], s->phi[ck->cog_body], &ch->row))
+            return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's sprockets overlap");
+        const bob_chain_row *r = &ch->row;
+        dContact c;
+        memset(&c, 0, sizeof c);
+        c.geom.pos[0] = r->t1[0];
+        c.geom.pos[1] = r->t1[1];
+        if (ck->freewheel) {
+            /* the normal row: one-sided, it pulls the ring along +e (body 1) and the cog
+             * along -e, never pushes; its depth is the stretch Phi, corrected in one step */
+            c.surface.mode = dContactSoftERP | dContactSoftCFM;
+            c.surface.mu = 0.0;
+            c.surface.soft_erp = MOTOR_GAIN;
+            c.surface.soft_cfm = s->opt.cfm;
+            c.geom.normal[0] = r->e[0];
+            c.geom.normal[1] = r->e[1];
+            c.geom.depth = r->phi;
+        } else {
+            /* a fixed gear: the friction row along e, unbounded (mu infinite), its target
+             * velocity the feedback of Phi; the normal row along z is idle (planar motion) */
+            c.surface.mode = dContactFDir1 | dContactMu2 | dContactMotion1;
+            c.surface.mu = dInfinity;
+            c.surface.mu2 = 0.0;
+            c.surface.motion1 = MOTOR_GAIN * r->phi / h;
+            c.geom.normal[2] = 1.0;
+            c.fdir1[0] = r->e[0];
+            c.fdir1[1] = r->e[1];
+        }
+        if (!isfinite(r->phi) || !isfinite(r->t1[0]) || !isfinite(r->t1[1]))
+            return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's row is not finite");
+        dJointID j = dJointCreateContact(s->world, s->contacts, &c);
+        dJointAttach(j, s->body[ck->ring_body], s->body[ck->cog_body]);
+        dJointSetFeedback(j, &ch->fb);
     }
     int stepped =
         s->opt.stepper == BOB_ODE_QUICK ? dWorldQuickStep(s->world, h) : dWorldStep(s->world, h);
@@ -990,6 +1127,8 @@ static bob_status ode_step_guarded(void *ctx, bob_error *err)
     s->t = t + h;
     s->steps++;
     read_state(s);
+    if ((s->nchain > 0 || m->resistance.crr > 0) && !chain_update(s))
+        return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's sprockets overlap");
     for (int w = 0; w < m->nwheels; w++) {
         double lift = s->pos[2 * m->wheels[w].hub + 1] - m->wheels[w].radius;
         if (lift > MAX_LIFT)
@@ -1110,8 +1249,14 @@ static void ode_state(const void *ctx, bob_backend_state *out)
     out->vel = s->vel;
     out->violation = s->violation;
     out->driver_power = s->driver_power;
-    out->wheel_load = NULL; /* one-sided contact: a lift-off stops the run instead */
+    /* the road's loads (the rolling contacts' reactions) in the free-running variant, which
+     * needs them for the rolling resistance; otherwise none (a lift-off stops the run) */
+    out->wheel_load = bob_model_free_running(s->m) ? s->wheel_load : NULL;
     out->link_torque = NULL;
+    out->chain_tension = s->nchain ? s->chain_tension : NULL;
+    out->chain_slack = 0;
+    for (int k = 0; k < s->m->nchains; k++)
+        out->chain_slack |= !s->chain_taut[k];
 }
 
 static void ode_stats(const void *ctx, bob_solver_stats *out)

@@ -49,6 +49,10 @@ typedef struct bob_backend_state {
                                   on the body of its vector (N m, counter-clockwise); the
                                   opposite one acts on the body it is measured from; NULL
                                   when the backend does not know it */
+    const double *chain_tension; /* per chain: the tension of a chain constraint (N, > 0
+                                    pulling; NAN for a prescribed chain force), NULL when
+                                    the backend does not know it */
+    int chain_slack;             /* 1: a freewheeling chain is slack now (the cog overruns) */
 } bob_backend_state;
 
 typedef struct bob_solver_stats {

@@ -784,6 +784,8 @@ static void al_state(const void *ctx, bob_backend_state *out)
     out->driver_power = a->driver_power;
     out->wheel_load = s->m->nwheels ? a->wheel_load : NULL;
     out->link_torque = s->m->nlinks ? a->link_torque : NULL;
+    out->chain_tension = NULL;
+    out->chain_slack = 0;
 }
 
 static void al_stats(const void *ctx, bob_solver_stats *out)

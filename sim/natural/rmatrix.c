@@ -368,6 +368,8 @@ static void nat_state(const void *ctx, bob_backend_state *out)
     out->driver_power = s->driver_power;
     out->wheel_load = s->m->nwheels ? s->wheel_load : NULL;
     out->link_torque = s->m->nlinks ? s->link_torque : NULL;
+    out->chain_tension = NULL;
+    out->chain_slack = 0;
 }
 
 static void nat_stats(const void *ctx, bob_solver_stats *out)

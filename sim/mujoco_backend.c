@@ -53,6 +53,22 @@
  *    lag by 2 x timeconst x speed). The torques on the clock change its speed by < 1e-10
  *    rad/s over a run; its reaction gives the driver's power.
  *
+ * The chain of the free-running variant (sim/engine_chain.h: one holonomic relation Phi,
+ * whose gradient is the run's direction e on the two tangent points). MuJoCo's spatial
+ * tendons cannot give the common tangent of two sprockets (a wrapping geom must sit
+ * between two sites) nor follow the sprockets' rotations, so the chain is a fixed tendon
+ * over every joint of the tree whose coefficients bobsim sets before each step to the
+ * gradient of Phi in the joint coordinates (e on the tangent points' Jacobians, mj_jac),
+ * with the offset of its equality (a fixed gear) or its upper limit (a freewheel:
+ * one-sided, the tension >= 0) set so that the row's residual is Phi itself: a custom
+ * constraint row, linearized at the step's start like every MuJoCo constraint, with the
+ * equalities' softness. Its inverse weight, which scales MuJoCo's regularization and
+ * which MuJoCo computed with coefficients 0, is J M^-1 J^T at the start. The row's force
+ * (efc_force) is the tension; the freewheel takes up the slack as in the ODE backend. The
+ * road's loads (for the rolling resistance): in this variant (or with rolling resistance)
+ * each wheel root has a slide in y too, held at 0 by a joint equality whose force is the
+ * load.
+ *
  * Loads. MuJoCo's gravity is off; every load of sim/mechanics.c (gravity on the grade,
  * springs, dampers, pedalling torques, the chain force) is evaluated at the step's start
  * from the reported state and applied through xfrc_applied (force at the body's centre of
@@ -320,8 +336,9 @@ typedef struct bm_plan {
     int driver_tendon;    /* -1: no driver */
     double driver_sense;  /* tendon = driver_sense x clock */
     double clock_speed;   /* rad/s */
-    int free_running;     /* 1: chain constraints; the wheels get a slide in y too, held by an
-                             equality whose force is the road's normal load */
+    int road_loads;       /* 1 (the free-running variant, or rolling resistance): the wheels get a
+                             slide in y too, held by an equality whose force is the road's normal
+                             load, which the rolling resistance takes */
 } bm_plan;
 
 static void plan_free(bm_plan *p)
@@ -668,7 +685,7 @@ static bob_status make_plan(const bob_model *m, const bob_initial *init, bm_plan
             q[2] = w;
         }
     }
-    p->free_running = bob_model_free_running(m);
+    p->road_loads = bob_model_free_running(m) || m->resistance.crr > 0;
     /* tendons: angle relations, then the driver */
     const bob_driver *dr = m->ndrivers ? &m->drivers[0] : NULL;
     bob_status st;
@@ -829,7 +846,7 @@ static void write_body(sbuf *x, const bob_model *m, const bm_plan *p, const bob_
         joint_name(m, b, "x", jn);
         sb_printf(x, "%*s  <joint name=\"%s\" type=\"slide\" axis=\"1 0 0\"/>\n", ind, "", jn);
     }
-    if (p->kind[b] == KIND_PLANAR || (p->kind[b] == KIND_WHEEL && p->free_running)) {
+    if (p->kind[b] == KIND_PLANAR || (p->kind[b] == KIND_WHEEL && p->road_loads)) {
         joint_name(m, b, "y", jn);
         sb_printf(x, "%*s  <joint name=\"%s\" type=\"slide\" axis=\"0 1 0\"/>\n", ind, "", jn);
     }
@@ -929,7 +946,7 @@ static void write_chain_tendon(sbuf *x, const bob_model *m, const bm_plan *p, in
     for (int b = 0; b < m->nbodies; b++) {
         const char *which[4] = {"x", "y", "s", "rz"};
         int has[4] = {p->kind[b] == KIND_WHEEL || p->kind[b] == KIND_PLANAR,
-                      p->kind[b] == KIND_PLANAR || (p->kind[b] == KIND_WHEEL && p->free_running),
+                      p->kind[b] == KIND_PLANAR || (p->kind[b] == KIND_WHEEL && p->road_loads),
                       p->kind[b] == KIND_SLIDE || p->kind[b] == KIND_GSLIDE, has_hinge(p->kind[b])};
         for (int j = 0; j < 4; j++) {
             if (!has[j]) continue;
@@ -955,6 +972,12 @@ static bob_status plan_mjcf(const bob_model *m, const bob_initial *init, double 
               "torques, chain force) are applied by bobsim each step; this file alone has "
               "no gravity and no force elements. -->\n",
               "MuJoCo model of a planar mechanism");
+    if (bob_chain_rows_count(m) > 0)
+        sb_printf(&x,
+                  "<!-- The chain constraints (tendons tchainK) have coefficients 0 here: bobsim "
+                  "sets them, and their equality's offset or their limit, before every step "
+                  "to the chain relation's gradient at the current state; without bobsim this "
+                  "file does not hold the chain. -->\n");
     sb_printf(&x, "<mujoco model=\"bobsim\">\n");
     sb_printf(
         &x, "  <compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"false\"/>\n");
@@ -1025,7 +1048,7 @@ static bob_status plan_mjcf(const bob_model *m, const bob_initial *init, double 
                   "0\"/>\n",
                   w, jx, jr, -m->wheels[w].radius);
     }
-    if (p->free_running)
+    if (p->road_loads)
         for (int w = 0; w < m->nwheels; w++) {
             char jy[NAME_SIZE];
             joint_name(m, m->wheels[w].body, "y", jy);
@@ -1472,7 +1495,7 @@ static bob_status chain_setup(bm_ctx *s, const bob_initial *init, bob_error *err
     char name[NAME_SIZE];
     for (int w = 0; w <= m->nwheels; w++)
         s->road_eq[w] = -1;
-    if (s->plan.free_running)
+    if (s->plan.road_loads)
         for (int w = 0; w < m->nwheels; w++) {
             snprintf(name, sizeof name, "road%d", w);
             s->road_eq[w] = find_id(mm, mjOBJ_EQUALITY, name);
@@ -1530,7 +1553,7 @@ static bob_status chain_setup(bm_ctx *s, const bob_initial *init, bob_error *err
  * joint (the clock's included); MuJoCo's state is then put back and started with
  * qvel(-h/2) = qvel0 - (qvel1 - qvel0) / 2, the reported state at t = 0 staying the
  * initial one and qvel(-h/2) the first extrapolation's previous rates. */
-static bob_status half_kick(bm_ctx *s, bob_error *err)
+static bob_status half_kick_pass(bm_ctx *s, double back, bob_error *err)
 {
     const mjModel *mm = s->mm;
     mjData *d = s->d;
@@ -1569,7 +1592,7 @@ static bob_status half_kick(bm_ctx *s, bob_error *err)
         for (int w = 0; w < s->m->nwheels; w++)
             s->wheel_load[w] = s->wheel_raw[w];
         for (int i = 0; i < nv; i++)
-            d->qvel[i] = qvel[i] - 0.5 * (d->qvel[i] - qvel[i]);
+            d->qvel[i] = qvel[i] - back * (d->qvel[i] - qvel[i]);
         memcpy(d->qpos, qpos, sizeof *save * (size_t)nq);
         memcpy(d->qacc_warmstart, warm, sizeof *save * (size_t)nv);
         d->time = time;
@@ -1591,6 +1614,19 @@ static bob_status half_kick(bm_ctx *s, bob_error *err)
     free(rows);
     free(save);
     return st;
+}
+
+/* The rolling resistance takes the road's normal loads of the step's start, which the
+ * start does not know: trial steps that go back to the start (back = 0) give them (each
+ * takes the loads of the one before, as in the natural solver's start), then the
+ * half-kick's own. */
+static bob_status half_kick(bm_ctx *s, bob_error *err)
+{
+    for (int pass = 0; pass < 3 && s->m->resistance.crr > 0; pass++) {
+        bob_status st = half_kick_pass(s, 0.0, err);
+        if (st != BOB_OK) return st;
+    }
+    return half_kick_pass(s, 0.5, err);
 }
 
 static bob_status create_common(const bob_model *m, const bob_initial *init, double dt,
@@ -1811,6 +1847,8 @@ static int chain_update(bm_ctx *s)
         }
         int both = ch->taut && ch->taut_prev && s->extrapolate && s->steps > 1;
         s->chain_tension[ch->row.chain] = both ? 2 * lam - ch->lambda_prev : lam;
+        if (ck->freewheel) /* the extrapolation's overshoot at a release */
+            s->chain_tension[ch->row.chain] = fmax(s->chain_tension[ch->row.chain], 0.0);
         s->chain_taut[ch->row.chain] = ch->taut;
         double gap = ck->freewheel ? fmax(ch->row.phi, 0.0) : fabs(ch->row.phi);
         s->violation = fmax(s->violation, gap);
@@ -1823,7 +1861,9 @@ static bob_status step_guarded(bm_ctx *s, bob_error *err)
     const bob_model *m = s->m;
     mjData *d = s->d;
     const mjModel *mm = s->mm;
-    int nl = bob_loads_eval(m, s->pos, s->vel, s->t, BOB_LOADS_ALL, s->loads);
+    /* the rolling resistance with the road's loads now (those reported at t) */
+    int nl = bob_loads_eval_rolling(m, s->pos, s->vel, s->t, BOB_LOADS_ALL,
+                                    m->resistance.crr > 0 ? s->wheel_load : NULL, s->loads);
     memset(d->xfrc_applied, 0, sizeof(mjtNum) * 6 * (size_t)mm->nbody);
     for (int i = 0; i < nl; i++) {
         const bob_load *l = &s->loads[i];

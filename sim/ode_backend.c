@@ -45,6 +45,22 @@
  * in velocity. The normal row is one-sided, unlike the natural solver's y_hub = R: a
  * wheel could lift off; it never does in the reference runs (docs).
  *
+ * The chain of the free-running variant (sim/engine_chain.h: one holonomic relation Phi of
+ * the sprockets' rotations and the upper run's length and direction, whose rate is the
+ * relative velocity along the run of the two bodies' material points on it). ODE has no
+ * joint for it (its transmission joint ignores the run's change of length and direction
+ * and leaves the plane), so it is a contact joint made each step between the crank and the
+ * rear wheel at the ring's tangent point, whose rows act along the run: with the
+ * freewheel the normal row, normal e (the run's direction from the ring to the cog),
+ * depth Phi, one-sided (it pulls the ring along e and the cog against it and never
+ * pushes), corrected within the step (soft ERP 1, the world's CFM); with a fixed gear the
+ * first friction row along e, unbounded, its target velocity Phi / h (the normal row
+ * along z, idle in the plane). The row's reaction (dJointSetFeedback) is the chain's
+ * tension. In a step in which it carried none, the freewheel takes up the slack (C0
+ * moves by Phi < 0): the cog overruns on its hub and the chain engages again as soon as
+ * the crank catches up, with no slack remembered. The rolling contacts' normal reactions
+ * are the road's loads, which the rolling resistance takes.
+ *
  * Stepping. dWorldStep (the direct Dantzig LCP solver), fixed step h, by default;
  * bob_ode_options (--ode-stepper quick) chooses dWorldQuickStep, ODE's projected SOR,
  * whose cost grows about linearly with the bodies where dWorldStep's grows as their
@@ -95,7 +111,9 @@
  * should coincide (a shared point as seen from each of its bodies, a fixed point from its
  * place), a slider's point off its line, the hub's height error and slip (m);
  * driver_power = the sum over the motors of their torque (dJointSetFeedback) times the
- * relative angular velocity (W, extrapolated).
+ * relative angular velocity (W, extrapolated); the chains' tensions and (free-running, or
+ * with rolling resistance) the road's loads, forces of the step's start extrapolated a
+ * whole step to its end like the motors' power (a freewheeling chain's never below 0).
  */
 #include "nullarg.h"
 #include "ode_backend.h"
@@ -788,7 +806,7 @@ static bob_status ode_step(void *ctx, bob_error *err);
  * that starts with an acceleration). A trial step from the initial state gives
  * h a(0) = v1 - v0 for every body; the world is then put back and started with
  * v(-h/2) = v0 - (v1 - v0) / 2, the reported state at t = 0 staying the initial one. */
-static bob_status half_kick(ode_ctx *s, bob_error *err)
+static bob_status half_kick_pass(ode_ctx *s, double back, bob_error *err)
 {
     const bob_model *m = s->m;
     int nb = m->nbodies, n2 = 2 * m->npoints;
@@ -835,9 +853,9 @@ static bob_status half_kick(ode_ctx *s, bob_error *err)
             dBodySetPosition(s->body[b], x[0], x[1], x[2]);
             dQuaternion q = {x[3], x[4], x[5], x[6]};
             dBodySetQuaternion(s->body[b], q);
-            dBodySetLinearVel(s->body[b], x[7] - 0.5 * (v1[0] - x[7]), x[8] - 0.5 * (v1[1] - x[8]),
-                              0.0);
-            dBodySetAngularVel(s->body[b], 0.0, 0.0, x[12] - 0.5 * (w1[2] - x[12]));
+            dBodySetLinearVel(s->body[b], x[7] - back * (v1[0] - x[7]),
+                              x[8] - back * (v1[1] - x[8]), 0.0);
+            dBodySetAngularVel(s->body[b], 0.0, 0.0, x[12] - back * (w1[2] - x[12]));
             s->phi[b] = x[13];
             s->raw[b] = x[14];
         }
@@ -854,6 +872,19 @@ static bob_status half_kick(ode_ctx *s, bob_error *err)
     free(rows);
     free(save);
     return st;
+}
+
+/* The rolling resistance takes the road's normal loads of the step's start, which the
+ * start does not know: trial steps that go back to the start (back = 0) give them (each
+ * takes the loads of the one before; three leave ~crr^3 of the first's error, as in the
+ * natural solver's start), then the half-kick's own. */
+static bob_status half_kick(ode_ctx *s, bob_error *err)
+{
+    for (int pass = 0; pass < 3 && s->m->resistance.crr > 0; pass++) {
+        bob_status st = half_kick_pass(s, 0.0, err);
+        if (st != BOB_OK) return st;
+    }
+    return half_kick_pass(s, 0.5, err);
 }
 
 static bob_status ode_create(const bob_model *m, const bob_initial *init, double dt, void **ctx,
@@ -995,6 +1026,7 @@ static int chain_update(ode_ctx *s)
         }
         int both = ch->taut && ch->taut_prev && s->steps > 1;
         ch->tension = both ? 2 * lam - ch->lambda_prev : lam;
+        if (ck->freewheel) ch->tension = fmax(ch->tension, 0.0); /* overshoot at a release */
         s->chain_tension[ch->row.chain] = ch->tension;
         s->chain_taut[ch->row.chain] = ch->taut;
         double gap = ck->freewheel ? fmax(ch->row.phi, 0.0) : fabs(ch->row.phi);
@@ -1018,7 +1050,9 @@ static bob_status ode_step_guarded(void *ctx, bob_error *err)
                            m->bodies[b].name, fabs(w[2]), hypot(v[0], v[1]));
     }
     /* the loads at the start of the step */
-    int nl = bob_loads_eval(m, s->pos, s->vel, t, BOB_LOADS_ALL, s->loads);
+    /* the rolling resistance with the road's loads now (those reported at t) */
+    int nl = bob_loads_eval_rolling(m, s->pos, s->vel, t, BOB_LOADS_ALL,
+                                    m->resistance.crr > 0 ? s->wheel_load : NULL, s->loads);
     for (int i = 0; i < nl; i++) {
         const bob_load *l = &s->loads[i];
         if (!isfinite(l->f[0]) || !isfinite(l->f[1]) || !isfinite(l->torque) ||
@@ -1251,7 +1285,8 @@ static void ode_state(const void *ctx, bob_backend_state *out)
     out->driver_power = s->driver_power;
     /* the road's loads (the rolling contacts' reactions) in the free-running variant, which
      * needs them for the rolling resistance; otherwise none (a lift-off stops the run) */
-    out->wheel_load = bob_model_free_running(s->m) ? s->wheel_load : NULL;
+    out->wheel_load =
+        bob_model_free_running(s->m) || s->m->resistance.crr > 0 ? s->wheel_load : NULL;
     out->link_torque = NULL;
     out->chain_tension = s->nchain ? s->chain_tension : NULL;
     out->chain_slack = 0;

@@ -16,6 +16,8 @@ bob_test(test_origin)
 # The MuJoCo backend (skipped, exit 77, when bobsim is built without MuJoCo).
 bob_test(test_mujoco)
 set_tests_properties(test_mujoco PROPERTIES SKIP_RETURN_CODE 77)
+# The free-running variant on ODE and MuJoCo against the natural solver and closed forms.
+bob_test(test_free_engines)
 add_test(NAME mujoco_cli COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mujoco_cli.sh $<TARGET_FILE:bobsim_cli>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(mujoco_cli PROPERTIES SKIP_RETURN_CODE 77)

@@ -88,6 +88,7 @@ static void compared_interval(const bob_run *r, double *t0, double *t1)
 static void fill_row(bob_compare_row *row, const bob_model *m, const bob_run *r)
 {
     row->metrics = r->metrics;
+    row->free = r->free;
     row->stroke = bob_run_stroke(m, r);
     row->steps = r->stats.steps;
     row->sim_seconds = r->samples[r->nsamples - 1].t - r->samples[0].t;
@@ -194,6 +195,7 @@ bob_status bob_compare_run(bob_model *m, const bob_compare_options *opt, bob_com
     out->reference = natural * opt->ndts + smallest;
     out->has_shock = m->shock >= 0;
     out->has_driver = m->ndrivers > 0 && m->drivers[0].speed != 0;
+    out->free_running = bob_model_free_running(m) && !m->ndrivers;
     bob_run_options ro = opt->run;
     ro.keep_states = !out->has_shock; /* without a shock the point trajectories are compared */
     /* the reference first: every other run is measured against it */
@@ -201,7 +203,10 @@ bob_status bob_compare_run(bob_model *m, const bob_compare_options *opt, bob_com
     ro.backend = &bob_backend_natural;
     ro.dt = opt->dts[smallest];
     bob_status st = bob_simulate(m, &ro, &ref, err);
+    if (st == BOB_OK && out->free_running && !opt->run.steady)
+        st = bob_run_free_revolution(m, &ref, err);
     if (st != BOB_OK) {
+        bob_run_free(&ref);
         bob_compare_free(out);
         return st;
     }
@@ -220,6 +225,9 @@ bob_status bob_compare_run(bob_model *m, const bob_compare_options *opt, bob_com
                 ro.dt = opt->dts[k];
                 bob_error e = {0};
                 row->status = bob_simulate(m, &ro, &r, &e);
+                if (row->status == BOB_OK && out->free_running && !opt->run.steady &&
+                    (row->status = bob_run_free_revolution(m, &r, &e)) != BOB_OK)
+                    bob_run_free(&r);
                 if (row->status != BOB_OK) {
                     memcpy(row->error, e.msg, sizeof row->error);
                     continue;
@@ -229,6 +237,14 @@ bob_status bob_compare_run(bob_model *m, const bob_compare_options *opt, bob_com
             row->dt = use->dt;
             fill_row(row, m, use);
             row->power_error = ref_power != 0 ? use->metrics.damper_power / ref_power - 1.0 : 0.0;
+            if (out->free_running) {
+                const bob_free_metrics *a = &use->free, *b = &ref.free;
+                row->power_error = b->damper_power != 0 ? a->damper_power / b->damper_power - 1 : 0;
+                row->speed_error = b->mean_speed != 0 ? a->mean_speed / b->mean_speed - 1 : 0;
+                row->tension_error =
+                    b->tension_mean != 0 ? a->tension_mean / b->tension_mean - 1 : 0;
+                row->cadence_error = b->cadence != 0 ? a->cadence / b->cadence - 1 : 0;
+            }
             if (out->has_shock) {
                 /* each run's own last revolution; on the steady state the runs end after
                  * different numbers of periods, and the reference is shifted by whole

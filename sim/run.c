@@ -593,8 +593,8 @@ static void free_unpack(const free_shoot *fs, const double *u, double *x)
 
 /* The return from u to the section: G(u) into g and the scales of its components (their
  * ranges over the period) into range; *T the return time. */
-static bob_status free_return(free_shoot *fs, const double *u, double *g, double *range,
-                              double *T, bob_error *err)
+static bob_status free_return(free_shoot *fs, const double *u, double *g, double *range, double *T,
+                              bob_error *err)
 {
     int f = fs->f, n = 2 * f, nu = fs->match ? n : n - 1;
     double x[16];
@@ -699,12 +699,13 @@ static bob_status free_return(free_shoot *fs, const double *u, double *g, double
     return BOB_OK;
 }
 
-/* The free-running metrics of the period in out (samples 0 .. steps). */
-static void free_metrics(const bob_model *m, bob_run *out)
+/* The free-running metrics of the period in out: samples from .. steps (the whole run, or
+ * its last crank revolution). */
+static void free_metrics(const bob_model *m, bob_run *out, long from)
 {
     bob_free_metrics *fm = &out->free;
-    const bob_sample *s = out->samples;
-    long N = out->nsamples - 1;
+    const bob_sample *s = out->samples + from;
+    long N = out->nsamples - 1 - from;
     double T = s[N].t - s[0].t;
     memset(fm, 0, sizeof *fm);
     fm->known = 1;
@@ -918,8 +919,102 @@ static bob_status simulate_steady_free(bob_model *m, const bob_run_options *opt,
     if (st != BOB_OK) return st;
     out->stats.steps = total_steps;
     finish(m, out);
-    free_metrics(m, out);
+    free_metrics(m, out, 0);
     return BOB_OK;
+}
+
+/* The first sample of the run's last crank revolution: back from the last sample until the
+ * crank (its angle unwrapped from the samples' crank_angle) has turned once; -1 when it
+ * has not turned once. */
+static long last_revolution(const bob_run *r)
+{
+    const bob_sample *s = r->samples;
+    double turned = 0;
+    for (long i = r->nsamples - 1; i > 0; i--) {
+        turned += remainder(s[i].crank_angle - s[i - 1].crank_angle, 2 * M_PI);
+        if (fabs(turned) >= 2 * M_PI) return i - 1;
+    }
+    return -1;
+}
+
+bob_status bob_run_free_revolution(const bob_model *m, bob_run *r, bob_error *err)
+{
+    if (!m) return bob_null_arg(err, "bob_run_free_revolution", "m");
+    if (!r) return bob_null_arg(err, "bob_run_free_revolution", "r");
+    long from = r->samples && isfinite(r->samples[0].crank_angle) ? last_revolution(r) : -1;
+    if (from < 0) {
+        bob_error_set(err, m, NULL,
+                      "the free-running run did not turn the crank once (a longer --duration, "
+                      "or a torque that keeps it turning)");
+        return BOB_ERR_DIVERGED;
+    }
+    r->steps_per_rev = (int)(r->nsamples - 1 - from);
+    finish(m, r);
+    free_metrics(m, r, from);
+    /* the revolution's time from where the crank crossed the angle it ends at, within the
+     * step after sample `from` (linear in the unwrapped angle), not in whole steps */
+    const bob_sample *s = r->samples;
+    long last = r->nsamples - 1;
+    double turned = 0;
+    for (long i = last; i > from + 1; i--)
+        turned += remainder(s[i].crank_angle - s[i - 1].crank_angle, 2 * M_PI);
+    double step = remainder(s[from + 1].crank_angle - s[from].crank_angle, 2 * M_PI);
+    double need = copysign(2 * M_PI, turned + step) - turned; /* of the step from `from` */
+    if (step != 0 && need / step >= 0 && need / step <= 1) {
+        double tc = s[from + 1].t - (s[from + 1].t - s[from].t) * need / step;
+        r->free.period = s[last].t - tc;
+        r->free.cadence = 60.0 / r->free.period;
+    }
+    return BOB_OK;
+}
+
+/* Another engine's free-running steady state. ODE and MuJoCo have no shooting: their
+ * steady state is the long-time limit of a run. The natural solver's periodic orbit
+ * (shooting, its period T) is the start; the engine steps from it, uninterrupted, over
+ * FREE_SETTLE natural periods (a restart would add the engine's start-up step), and the
+ * last crank revolution of that run is measured. Its residual (how far that revolution
+ * is from periodic): the change of the shock's length and of the speed over it, relative
+ * to their ranges within it. */
+#define FREE_SETTLE 4
+static bob_status steady_free_other_backend(bob_model *m, const bob_run_options *opt,
+                                            const bob_backend_ops *be, bob_run *out, bob_error *err)
+{
+    bob_run_options no = *opt;
+    no.backend = &bob_backend_natural;
+    no.dt = fmin(opt->dt, 1e-3); /* s: the natural orbit at the engine's step or finer */
+    no.keep_states = 0;
+    bob_run nat = {0};
+    double t0 = now_seconds();
+    bob_status st = simulate_steady_free(m, &no, &nat, err);
+    if (st != BOB_OK) return st;
+    out->dt = opt->dt;
+    out->s_eq = nat.s_eq;
+    long steps = lround(FREE_SETTLE * nat.free.period / opt->dt);
+    int periods = nat.steady_periods;
+    st = bob_initial_copy(&nat.initial, &out->initial);
+    if (st == BOB_OK) st = bob_initial_copy(&nat.equilibrium, &out->equilibrium);
+    bob_run_free(&nat);
+    if (st == BOB_OK) st = integrate(m, be, steps, NULL, NULL, opt->keep_states, out, err);
+    if (st == BOB_OK) st = bob_run_free_revolution(m, out, err);
+    if (st == BOB_OK) {
+        /* how far the last revolution is from periodic: the change of the shock's length and
+         * of the speed over it, relative to their ranges within it */
+        long from = out->nsamples - 1 - out->steps_per_rev, last = out->nsamples - 1;
+        const bob_sample *sm = out->samples;
+        double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, residual = 0;
+        for (long i = from; i <= last; i++) {
+            double v[2] = {sm[i].s, sm[i].speed};
+            for (int k = 0; k < 2; k++)
+                lo[k] = fmin(lo[k], v[k]), hi[k] = fmax(hi[k], v[k]);
+        }
+        double d[2] = {sm[last].s - sm[from].s, sm[last].speed - sm[from].speed};
+        for (int k = 0; k < 2; k++)
+            if (hi[k] > lo[k]) residual = fmax(residual, fabs(d[k]) / (hi[k] - lo[k]));
+        out->steady_residual = residual;
+    }
+    out->steady_periods = periods + FREE_SETTLE;
+    out->steady_seconds = now_seconds() - t0;
+    return st;
 }
 
 static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_run *out,
@@ -934,6 +1029,9 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
                           "1000");
             return BOB_ERR_INPUT;
         }
+        const bob_backend_ops *be = opt->backend ? opt->backend : &bob_backend_natural;
+        if (be != &bob_backend_natural && be != &bob_backend_rmatrix)
+            return steady_free_other_backend(m, opt, be, out, err);
         return simulate_steady_free(m, opt, out, err);
     }
     if (!m->ndrivers || m->drivers[0].speed == 0) {

@@ -95,23 +95,30 @@ static int write_csv(const char *path, const char *model, const char *legs, cons
     fprintf(f, "model,legs,backend,dt_s,status,steps,mean_mm,amplitude_mm,phase_lag_deg,"
                "damper_power_W,power_error,s_max_diff_mm,s_rms_diff_mm,pos_max_diff_mm,pos_rms_"
                "diff_mm,max_violation_m,"
-               "energy_error_J,work_scale_J,driver_power_W,wall_per_sim_s\n");
+               "energy_error_J,work_scale_J,driver_power_W,wall_per_sim_s,speed_mps,cadence_rpm,"
+               "tension_N,free_damper_power_W,slack_samples\n");
     for (int i = 0; i < c->nrows; i++) {
         const bob_compare_row *r = &c->rows[i];
         if (r->status != BOB_OK) {
             bob_cli_csv_field(f, model);
-            fprintf(f, ",%s,%s,%.6g,failed,,,,,,,,,,,,,,,\n", legs, r->backend, r->dt_requested);
+            fprintf(f, ",%s,%s,%.6g,failed,,,,,,,,,,,,,,,,,,,,\n", legs, r->backend,
+                    r->dt_requested);
             continue;
         }
         bob_cli_csv_field(f, model);
         fprintf(f,
                 ",%s,%s,%.6g,ok,%ld,%.6f,%.6f,%.4f,%.6f,%.6e,%.6f,%.6f,%.6e,%.6e,%.3e,%.4e,"
-                "%.4e,%.5f,%.5e\n",
+                "%.4e,%.5f,%.5e,",
                 legs, r->backend, r->dt, r->steps, r->metrics.mean * 1e3,
                 r->metrics.amplitude * 1e3, r->metrics.phase_lag_deg, r->metrics.damper_power,
                 r->power_error, r->s_max_diff * 1e3, r->s_rms_diff * 1e3, r->pos_max_diff * 1e3,
                 r->pos_rms_diff * 1e3, r->max_violation, r->energy_error, r->work_scale,
                 r->driver_power, r->wall_per_sim);
+        if (c->free_running) /* the free-running variant's last crank revolution */
+            fprintf(f, "%.7f,%.5f,%.4f,%.6f,%d\n", r->free.mean_speed, r->free.cadence,
+                    r->free.tension_mean, r->free.damper_power, r->free.slack_samples);
+        else
+            fprintf(f, ",,,,\n");
     }
     return bob_cli_commit(f, tmp, path);
 }
@@ -177,9 +184,44 @@ static void print_table(const char *model_path, const bob_model *m, const char *
         printf(", theta origin %s",
                m->drivers[0].theta_origin == BOB_THETA_HORIZONTAL ? "horizontal" : "top");
     printf("\n");
-    printf("# reference: natural at dt %.4f ms; %s differences over the %s\n", ref->dt * 1e3,
-           c->has_shock ? "s(theta)" : "point trajectory",
-           c->has_driver ? "last revolution" : "whole run");
+    if (c->free_running)
+        printf("# reference: natural at dt %.4f ms; each run measured over its last crank "
+               "revolution\n",
+               ref->dt * 1e3);
+    else
+        printf("# reference: natural at dt %.4f ms; %s differences over the %s\n", ref->dt * 1e3,
+               c->has_shock ? "s(theta)" : "point trajectory",
+               c->has_driver ? "last revolution" : "whole run");
+    if (c->free_running) { /* the free-running variant: its last crank revolution */
+        printf("# free-running (a chain constraint, a free crank); with --steady the natural "
+               "solver's periodic orbit and the other\n# engines' long-time limit from it (they "
+               "have no shooting)\n");
+        printf("%-8s %8s %9s %8s %8s %8s %9s %8s %9s %8s %7s %9s %9s %10s\n", "backend", "dt_ms",
+               "speed_m/s", "dv_%", "rpm", "dN_%", "tension_N", "dT_%", "power_W", "dP_%",
+               "slack_%", "violation", "dE/W", "wall/sim");
+        for (int i = 0; i < c->nrows; i++) {
+            const bob_compare_row *r = &c->rows[i];
+            if (r->status != BOB_OK) {
+                printf("%-8s %8.4f  failed: %s\n", r->backend, r->dt_requested * 1e3, r->error);
+                continue;
+            }
+            const bob_free_metrics *f = &r->free;
+            long per = r->steps > 0 && f->period > 0 ? lround(f->period / r->dt) : 0;
+            printf("%-8s %8.4f %9.5f %8.4f %8.3f %8.4f %9.3f %8.3f %9.4f %8.3f %7.2f %9.2e %9.2e "
+                   "%10.3e\n",
+                   r->backend, r->dt * 1e3, f->mean_speed, 100 * r->speed_error, f->cadence,
+                   100 * r->cadence_error, f->tension_mean, 100 * r->tension_error, f->damper_power,
+                   100 * r->power_error, per > 0 ? 100.0 * f->slack_samples / per : 0.0,
+                   r->max_violation, r->work_scale > 0 ? r->energy_error / r->work_scale : 0.0,
+                   r->wall_per_sim);
+        }
+        printf(
+            "# speed: the first hub's mean over the revolution; rpm: 60 / its time; tension: the\n"
+            "# chain's mean; power: the damper's mean; d*: relative to the reference; slack: the\n"
+            "# share of the revolution the freewheel overran; dE/W: energy balance error over the\n"
+            "# largest work term; wall/sim: wall s per simulated s\n");
+        return;
+    }
     if (!c->has_shock) { /* any mechanism: point trajectories, energy, constraint drift */
         printf("%-8s %8s %12s %12s %10s %10s %10s %10s\n", "backend", "dt_ms", "dr_max_mm",
                "dr_rms_mm", "violation", "dE_J", "dE/W", "wall/sim");

@@ -2,10 +2,15 @@
  *
  * For every backend (natural, ode) and every step, one bob_simulate run from the same
  * initial state (the natural solver's static equilibrium), measured by the same code
- * (include/bobsim/measure.h). The reference for every difference is the natural-coordinate solver
- * at the smallest step given. The s(theta) curves are compared over the last crank
- * revolution (the whole run without a driver): each run's samples against the
- * reference interpolated in time (cubic Hermite on s and ds/dt, so the runs' different
+ * (include/bobsim/measure.h). A free-running model (a chain constraint, a free crank)
+ * has no driver: each run is measured over its last crank revolution (bob_run_free_revolution,
+ * the same time interval for all runs from the same start) and its mean speed, cadence,
+ * chain tension and damper power set against the reference's; with run.steady the
+ * reference is the natural solver's periodic orbit (shooting with the period unknown) and
+ * the other engines' steady state is the long-time limit of their run from it. The reference for
+ * every difference is the natural-coordinate solver at the smallest step given. The s(theta) curves
+ * are compared over the last crank revolution (the whole run without a driver): each run's samples
+ * against the reference interpolated in time (cubic Hermite on s and ds/dt, so the runs' different
  * sampling does not count as a difference).
  */
 #ifndef BOB_COMPARE_H
@@ -55,6 +60,12 @@ typedef struct bob_compare_row {
     double pos_rms_diff;  /* m: the same, RMS over the points and samples */
     double driver_power;  /* W: mean power of the rheonomic constraints, last revolution */
     bob_stroke stroke;    /* the shock's lengths reached against its stroke */
+    /* the free-running variant: the last crank revolution (of the run, or of the steady
+     * state), and its differences from the reference's */
+    bob_free_metrics free;
+    double speed_error;   /* mean speed relative to the reference's, minus 1 (-) */
+    double tension_error; /* mean chain tension relative to the reference's, minus 1 (-) */
+    double cadence_error; /* mean cadence (60 / the revolution's time) the same way (-) */
 } bob_compare_row;
 
 typedef struct bob_compare {
@@ -64,6 +75,8 @@ typedef struct bob_compare {
     int reference;         /* index of the reference row */
     int has_shock;         /* the model has a measured spring-damper */
     int has_driver;        /* the model has a driver (revolutions) */
+    int free_running;      /* the free-running variant (a chain constraint, no driver): the
+                              rows' free metrics are of each run's last crank revolution */
 } bob_compare;
 
 /* Runs m (sag lengths may resolve to free lengths) on both backends at every step. A

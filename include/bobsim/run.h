@@ -49,24 +49,24 @@ bob_run_options bob_default_run_options(void);
 /* The free-running variant's periodic steady state (a chain constraint, a free crank),
  * over its period, one crank revolution (docs/free-running.md). */
 typedef struct bob_free_metrics {
-    int known;                 /* 1 for a free-running steady state */
-    double period;             /* s: one crank revolution (the shooting's unknown, or set
-                                  by match_cadence) */
-    double cadence;            /* rpm: 60 / period */
-    double grade;              /* %: the grade (solved for with match_cadence) */
-    double mean_speed;         /* m/s: the first hub's distance over the period / period */
-    double speed_min, speed_max;   /* m/s: the centre of mass's forward speed within the
-                                      period (the hubs' differ by the frame's pitching) */
-    double crank_min, crank_max;   /* rpm: the crank's speed within the period */
-    double speed_fluctuation;      /* (max - min) / mean of the speed (-) */
-    double cadence_fluctuation;    /* (max - min) / mean of the crank's speed (-) */
+    int known;                   /* 1 for a free-running steady state */
+    double period;               /* s: one crank revolution (the shooting's unknown, or set
+                                    by match_cadence) */
+    double cadence;              /* rpm: 60 / period */
+    double grade;                /* %: the grade (solved for with match_cadence) */
+    double mean_speed;           /* m/s: the first hub's distance over the period / period */
+    double speed_min, speed_max; /* m/s: the centre of mass's forward speed within the
+                                    period (the hubs' differ by the frame's pitching) */
+    double crank_min, crank_max; /* rpm: the crank's speed within the period */
+    double speed_fluctuation;    /* (max - min) / mean of the speed (-) */
+    double cadence_fluctuation;  /* (max - min) / mean of the crank's speed (-) */
     double tension_mean, tension_min, tension_max; /* N: the chain's tension */
-    int slack_samples;         /* samples of the period where the chain was slack or its
-                                  tension negative */
-    double rider_power;        /* W: the rider's work over the period / period */
-    double damper_power;       /* W: all dampers' */
+    int slack_samples;                /* samples of the period where the chain was slack or its
+                                         tension negative */
+    double rider_power;               /* W: the rider's work over the period / period */
+    double damper_power;              /* W: all dampers' */
     double drag_power, rolling_power; /* W (>= 0): taken by the resistances */
-    double damper_share;       /* damper_power / rider_power (-) */
+    double damper_share;              /* damper_power / rider_power (-) */
 } bob_free_metrics;
 
 typedef struct bob_run {
@@ -99,6 +99,11 @@ typedef struct bob_run {
     double steady_seconds;  /* wall time of the whole shooting (s) */
     bob_free_metrics free;  /* the free-running variant's steady state (known 0 otherwise) */
 } bob_run;
+
+/* The free-running metrics (r->free) and the measurements (r->metrics, r->speed) of the
+ * last crank revolution of a run of a free-running model (r->steps_per_rev becomes its
+ * steps). BOB_ERR_DIVERGED when the crank did not turn once. */
+bob_status bob_run_free_revolution(const bob_model *m, bob_run *r, bob_error *err);
 
 /* Runs m (may be updated: sag lengths resolve to free lengths) and measures.
  *

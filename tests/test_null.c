@@ -271,6 +271,10 @@ static void one_null(void)
     CHECK(bob_modes_compute(m, NULL, &err) == BOB_ERR_INPUT, "modes without out");
     CHECK(strcmp(err.msg, "bob_modes_compute: out is NULL") == 0, "message '%s'", err.msg);
     CHECK(bob_modes_compute(NULL, &md, &err) == BOB_ERR_INPUT, "modes without model");
+    CHECK(bob_run_free_revolution(m, NULL, &err) == BOB_ERR_INPUT, "free revolution without run");
+    CHECK(bob_run_free_revolution(NULL, &r, &err) == BOB_ERR_INPUT &&
+              strcmp(err.msg, "bob_run_free_revolution: m is NULL") == 0,
+          "free revolution without model: '%s'", err.msg);
     bob_compare_options co = bob_default_compare_options();
     bob_compare c;
     CHECK(bob_compare_run(m, NULL, &c, &err) == BOB_ERR_INPUT, "compare without options");

@@ -971,10 +971,10 @@ bob_status bob_run_free_revolution(const bob_model *m, bob_run *r, bob_error *er
 /* Another engine's free-running steady state. ODE and MuJoCo have no shooting: their
  * steady state is the long-time limit of a run. The natural solver's periodic orbit
  * (shooting, its period T) is the start; the engine steps from it, uninterrupted, over
- * FREE_SETTLE natural periods (a restart would add the engine's start-up step), and the
- * last crank revolution of that run is measured. Its residual (how far that revolution
- * is from periodic): the change of the shock's length and of the speed over it, relative
- * to their ranges within it. */
+ * FREE_SETTLE natural periods (a restart would add the engine's start-up step), doubled
+ * until the run's last crank revolution is periodic to the tolerance (the change of the
+ * shock's length and of the speed over it, relative to their ranges within it), and that
+ * revolution is measured. */
 #define FREE_SETTLE 4
 static bob_status steady_free_other_backend(bob_model *m, const bob_run_options *opt,
                                             const bob_backend_ops *be, bob_run *out, bob_error *err)
@@ -987,32 +987,58 @@ static bob_status steady_free_other_backend(bob_model *m, const bob_run_options 
     double t0 = now_seconds();
     bob_status st = simulate_steady_free(m, &no, &nat, err);
     if (st != BOB_OK) return st;
-    out->dt = opt->dt;
-    out->s_eq = nat.s_eq;
-    long steps = lround(FREE_SETTLE * nat.free.period / opt->dt);
+    bob_initial start, eq;
+    double s_eq = nat.s_eq, period = nat.free.period;
     int periods = nat.steady_periods;
-    st = bob_initial_copy(&nat.initial, &out->initial);
-    if (st == BOB_OK) st = bob_initial_copy(&nat.equilibrium, &out->equilibrium);
+    st = bob_initial_copy(&nat.initial, &start);
+    if (st == BOB_OK && (st = bob_initial_copy(&nat.equilibrium, &eq)) != BOB_OK)
+        bob_initial_free(&start);
     bob_run_free(&nat);
-    if (st == BOB_OK) st = integrate(m, be, steps, NULL, NULL, opt->keep_states, out, err);
-    if (st == BOB_OK) st = bob_run_free_revolution(m, out, err);
-    if (st == BOB_OK) {
+    if (st != BOB_OK) return st;
+    /* more periods while the last revolution is not periodic to the tolerance */
+    for (int settle = FREE_SETTLE; st == BOB_OK; settle *= 2) {
+        bob_run_free(out);
+        out->dt = opt->dt;
+        out->s_eq = s_eq;
+        long steps = lround(settle * period / opt->dt);
+        if ((st = bob_initial_copy(&start, &out->initial)) != BOB_OK) break;
+        if ((st = integrate(m, be, steps, NULL, NULL, opt->keep_states, out, err)) != BOB_OK) break;
+        if ((st = bob_run_free_revolution(m, out, err)) != BOB_OK) break;
         /* how far the last revolution is from periodic: the change of the shock's length and
-         * of the speed over it, relative to their ranges within it */
+         * of the speed over it (from the crossing, interpolated within its step, to the
+         * end), relative to their ranges within it */
         long from = out->nsamples - 1 - out->steps_per_rev, last = out->nsamples - 1;
         const bob_sample *sm = out->samples;
+        double a =
+            (out->free.period - (sm[last].t - sm[from + 1].t)) / (sm[from + 1].t - sm[from].t);
+        a = fmin(fmax(1.0 - a, 0.0), 1.0); /* the crossing's place between from and from + 1 */
         double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, residual = 0;
         for (long i = from; i <= last; i++) {
             double v[2] = {sm[i].s, sm[i].speed};
             for (int k = 0; k < 2; k++)
                 lo[k] = fmin(lo[k], v[k]), hi[k] = fmax(hi[k], v[k]);
         }
-        double d[2] = {sm[last].s - sm[from].s, sm[last].speed - sm[from].speed};
+        double at[2] = {sm[from].s + a * (sm[from + 1].s - sm[from].s),
+                        sm[from].speed + a * (sm[from + 1].speed - sm[from].speed)};
+        double d[2] = {sm[last].s - at[0], sm[last].speed - at[1]};
         for (int k = 0; k < 2; k++)
             if (hi[k] > lo[k]) residual = fmax(residual, fabs(d[k]) / (hi[k] - lo[k]));
         out->steady_residual = residual;
+        out->steady_periods = periods + settle;
+        if (residual <= opt->steady_tol) {
+            st = bob_initial_copy(&eq, &out->equilibrium);
+            break;
+        }
+        if (2 * settle > opt->steady_max_periods) {
+            bob_error_set(err, m, NULL,
+                          "no periodic steady state on %s in %d periods from the natural "
+                          "solver's orbit (residual %.3g, tolerance %.3g)",
+                          be->name, settle, residual, opt->steady_tol);
+            st = BOB_ERR_DIVERGED;
+        }
     }
-    out->steady_periods = periods + FREE_SETTLE;
+    bob_initial_free(&start);
+    bob_initial_free(&eq);
     out->steady_seconds = now_seconds() - t0;
     return st;
 }

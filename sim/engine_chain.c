@@ -1,8 +1,6 @@
 /* bobsim: the chain constraint's row for the rigid-body engines (see engine_chain.h). */
 #include "engine_chain.h"
 
-#include "mechanics.h"
-
 #include <math.h>
 
 int bob_chain_rows_count(const bob_model *m)
@@ -18,22 +16,24 @@ int bob_chain_row_eval(const bob_model *m, const double *pos, double phi_ring, d
 {
     const bob_chain *c = &m->chains[row->chain];
     const double *cr = &pos[2 * c->ring_centre], *cc = &pos[2 * c->cog_centre];
-    double t1[2], t2[2];
-    if (bob_upper_tangent(cr, c->ring_radius, cc, c->cog_radius, t1, t2) != 1) return 0;
-    double span[2] = {t2[0] - t1[0], t2[1] - t1[1]};
-    double len = hypot(span[0], span[1]);
-    if (!(len > 0)) return 0;
-    double nu = atan2(t1[1] - cr[1], t1[0] - cr[0]);
+    double d[2] = {cc[0] - cr[0], cc[1] - cr[1]};
+    double D = hypot(d[0], d[1]), k = c->ring_radius - c->cog_radius;
+    if (!(D > fabs(k))) return 0;
+    double L = sqrt(D * D - k * k), e[2] = {d[0] / D, d[1] / D};
+    double ga[2] = {-d[1] / (D * D), d[0] / (D * D)}; /* grad atan2(d) */
+    double fD = row->sigma * k / (D * L), LD = D / L, kw = row->w_ring - row->w_cog;
+    double nu = atan2(d[1], d[0]) + row->sigma * acos(k / D);
     nu += 2 * M_PI * round((row->nu - nu) / (2 * M_PI)); /* unwrapped near the last */
     row->nu = nu;
-    row->length = len;
-    for (int i = 0; i < 2; i++) {
-        row->t1[i] = t1[i];
-        row->t2[i] = t2[i];
-        row->e[i] = span[i] / len;
-    }
-    row->phi = (c->ring_radius - c->cog_radius) * nu + len - c->ring_radius * phi_ring +
-               c->cog_radius * phi_cog - row->c0;
+    row->length = L;
+    for (int i = 0; i < 2; i++)
+        row->g[i] = kw * (ga[i] + fD * e[i]) + LD * e[i];
+    double g2 = row->g[0] * row->g[0] + row->g[1] * row->g[1];
+    /* the line along G whose moment arm about the ring's centre is w_r / |G|:
+     * (p - c_ring) x G = w_r */
+    row->p[0] = cr[0] + row->w_ring / g2 * row->g[1];
+    row->p[1] = cr[1] - row->w_ring / g2 * row->g[0];
+    row->phi = kw * nu + L - row->w_ring * phi_ring + row->w_cog * phi_cog - row->c0;
     return 1;
 }
 
@@ -43,20 +43,18 @@ bob_status bob_chain_row_init(const bob_model *m, int k, const double *pos, doub
     const bob_chain *c = &m->chains[k];
     row->chain = k;
     row->c0 = 0;
-    row->nu = M_PI / 2;
+    /* the wrapping radii and the upper branch, as the natural solver takes them */
+    row->w_ring = c->ring_teeth ? c->ring_teeth * c->pitch / (2 * M_PI) : c->ring_radius;
+    row->w_cog = c->cog_teeth ? c->cog_teeth * c->pitch / (2 * M_PI) : c->cog_radius;
+    const double *cr = &pos[2 * c->ring_centre], *cc = &pos[2 * c->cog_centre];
+    double d[2] = {cc[0] - cr[0], cc[1] - cr[1]};
+    double D = hypot(d[0], d[1]), kk = c->ring_radius - c->cog_radius;
+    double eps = atan2(d[1], d[0]), beta = D > fabs(kk) ? acos(kk / D) : 0.5 * M_PI;
+    row->sigma = sin(eps + beta) >= sin(eps - beta) ? 1.0 : -1.0;
+    row->nu = eps + row->sigma * beta;
     if (!bob_chain_row_eval(m, pos, phi_ring, phi_cog, row)) {
         bob_error_set(err, m, &c->src,
                       "%s: chain: the sprockets overlap, so the chain has no upper run", who);
-        return BOB_ERR_INPUT;
-    }
-    /* the relation's signs hold with the run going from the ring's top back to the cog's:
-     * e is the normal turned a quarter counter-clockwise */
-    double n[2] = {cos(row->nu), sin(row->nu)};
-    if (!(row->e[0] * -n[1] + row->e[1] * n[0] > 0)) {
-        bob_error_set(err, m, &c->src,
-                      "%s: chain: the cog must be behind the chainring (the upper run leaving the "
-                      "ring's top backwards) for the chain constraint",
-                      who);
         return BOB_ERR_INPUT;
     }
     row->c0 = row->phi; /* the start satisfies it */

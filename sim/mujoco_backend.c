@@ -1163,7 +1163,7 @@ typedef struct bm_ctx {
     int *road_eq;          /* per wheel: the equality holding its hub's height (free-running) */
     double *wheel_raw;     /* per wheel: the road's normal load in the last step (N) */
     double *wheel_load;    /* per wheel: reported at t (extrapolated) */
-    double *jac;           /* 6 nv: scratch for two point Jacobians */
+    double *jac;           /* 12 nv: scratch for two points' Jacobians */
 } bm_ctx;
 
 static char bm_last_message[512];
@@ -1696,7 +1696,7 @@ static bob_status create_common(const bob_model *m, const bob_initial *init, dou
     }
     s->qprev = calloc((size_t)s->mm->nv + 1, sizeof(double));
     s->qwork = calloc((size_t)s->mm->nv + 1, sizeof(double));
-    s->jac = calloc((size_t)s->mm->nv * 6 + 1, sizeof(double));
+    s->jac = calloc((size_t)s->mm->nv * 12 + 1, sizeof(double));
     if (!s->qprev || !s->qwork || !s->jac) {
         ctx_free(s);
         bob_error_set(err, m, NULL, "MuJoCo backend: out of memory");
@@ -1733,6 +1733,7 @@ static bob_status create_common(const bob_model *m, const bob_initial *init, dou
     }
     for (int k = 0; k < m->nsliders; k++)
         s->slider_rel0[k] = slider_angle(s, k);
+    read_state(s); /* the points, which the chains' rows take */
     if ((st = chain_setup(s, init, err)) != BOB_OK) {
         ctx_free(s);
         return st;
@@ -1782,16 +1783,19 @@ static int chain_rows(bm_ctx *s)
         if (!bob_chain_row_eval(m, s->pos, body_phi(s, ck->ring_body), body_phi(s, ck->cog_body),
                                 &ch->row))
             return 0;
-        mjtNum p1[3] = {ch->row.t1[0], ch->row.t1[1], 0}, p2[3] = {ch->row.t2[0], ch->row.t2[1], 0};
-        mjtNum *j1 = s->jac, *j2 = s->jac + 3 * nv;
-        mj_jac(mm, d, j1, NULL, p1, s->mbody[ck->ring_body]);
-        mj_jac(mm, d, j2, NULL, p2, s->mbody[ck->cog_body]);
+        /* grad Phi = G . (J_cog(c_cog) - J_ring(c_ring)) - w_r J_ring,z + w_c J_cog,z */
+        const double *cr = &s->pos[2 * ck->ring_centre], *cc = &s->pos[2 * ck->cog_centre];
+        mjtNum p1[3] = {cr[0], cr[1], 0}, p2[3] = {cc[0], cc[1], 0};
+        mjtNum *j1 = s->jac, *j2 = s->jac + 3 * nv, *r1 = s->jac + 6 * nv, *r2 = s->jac + 9 * nv;
+        mj_jac(mm, d, j1, r1, p1, s->mbody[ck->ring_body]);
+        mj_jac(mm, d, j2, r2, p2, s->mbody[ck->cog_body]);
+        const double *g = ch->row.g;
         int t = ch->tendon, adr = mm->tendon_adr[t];
         double len = 0;
         for (int w = 0; w < mm->tendon_num[t]; w++) {
             int jnt = mm->wrap_objid[adr + w], dof = mm->jnt_dofadr[jnt];
-            double c =
-                ch->row.e[0] * (j2[dof] - j1[dof]) + ch->row.e[1] * (j2[nv + dof] - j1[nv + dof]);
+            double c = g[0] * (j2[dof] - j1[dof]) + g[1] * (j2[nv + dof] - j1[nv + dof]) -
+                       ch->row.w_ring * r1[2 * nv + dof] + ch->row.w_cog * r2[2 * nv + dof];
             mm->wrap_prm[adr + w] = c;
             len += c * d->qpos[mm->jnt_qposadr[jnt]];
         }

@@ -156,6 +156,7 @@ typedef struct ode_motor {
 /* A chain constraint (the free-running variant): its row, rebuilt every step. */
 typedef struct ode_chain {
     bob_chain_row row;
+    double n[2], gnorm; /* the row's unit direction and |G| in the last step */
     dJointFeedback fb;
     double lambda;       /* N: the row's tension in the last step (the force of its start) */
     double lambda_prev;  /* N: the step before */
@@ -1013,7 +1014,8 @@ static int chain_update(ode_ctx *s)
     for (int i = 0; i < s->nchain; i++) {
         ode_chain *ch = &s->chain[i];
         const bob_chain *ck = &m->chains[ch->row.chain];
-        double lam = ch->fb.f1[0] * ch->row.e[0] + ch->fb.f1[1] * ch->row.e[1];
+        /* the contact's force on the ring along n is |G| lambda */
+        double lam = (ch->fb.f1[0] * ch->n[0] + ch->fb.f1[1] * ch->n[1]) / ch->gnorm;
         ch->lambda_prev = ch->lambda;
         ch->taut_prev = ch->taut;
         ch->lambda = lam;
@@ -1099,39 +1101,46 @@ static bob_status ode_step_guarded(void *ctx, bob_error *err)
         dJointAttach(j, s->body[wh->body], 0);
         dJointSetFeedback(j, &s->wheel_fb[w]);
     }
-    /* the chain constraints: one row each along the run, at the ring's tangent point */
+    /* the chain constraints: one row each, a force along G through the line point p */
     for (int i = 0; i < s->nchain; i++) {
         ode_chain *ch = &s->chain[i];
         const bob_chain *ck = &m->chains[ch->row.chain];
         if (!bob_chain_row_eval(m, s->pos, s->phi[ck->ring_body], s->phi[ck->cog_body], &ch->row))
             return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's sprockets overlap");
         const bob_chain_row *r = &ch->row;
+        /* the row: a force along G through the line point p, of unit direction n = G / |G|
+         * (the row is Phi's divided by |G|) */
+        double gn = hypot(r->g[0], r->g[1]), n[2] = {r->g[0] / gn, r->g[1] / gn};
         dContact c;
         memset(&c, 0, sizeof c);
-        c.geom.pos[0] = r->t1[0];
-        c.geom.pos[1] = r->t1[1];
+        c.geom.pos[0] = r->p[0];
+        c.geom.pos[1] = r->p[1];
         if (ck->freewheel) {
-            /* the normal row: one-sided, it pulls the ring along +e (body 1) and the cog
-             * along -e, never pushes; its depth is the stretch Phi, corrected in one step */
+            /* the normal row: one-sided, it pulls the ring along +n (body 1) and the cog
+             * along -n, never pushes; its depth is the stretch Phi / |G|, corrected in one
+             * step */
             c.surface.mode = dContactSoftERP | dContactSoftCFM;
             c.surface.mu = 0.0;
             c.surface.soft_erp = MOTOR_GAIN;
             c.surface.soft_cfm = s->opt.cfm;
-            c.geom.normal[0] = r->e[0];
-            c.geom.normal[1] = r->e[1];
-            c.geom.depth = r->phi;
+            c.geom.normal[0] = n[0];
+            c.geom.normal[1] = n[1];
+            c.geom.depth = r->phi / gn;
         } else {
-            /* a fixed gear: the friction row along e, unbounded (mu infinite), its target
+            /* a fixed gear: the friction row along n, unbounded (mu infinite), its target
              * velocity the feedback of Phi; the normal row along z is idle (planar motion) */
             c.surface.mode = dContactFDir1 | dContactMu2 | dContactMotion1;
             c.surface.mu = dInfinity;
             c.surface.mu2 = 0.0;
-            c.surface.motion1 = MOTOR_GAIN * r->phi / h;
+            c.surface.motion1 = MOTOR_GAIN * r->phi / (gn * h);
             c.geom.normal[2] = 1.0;
-            c.fdir1[0] = r->e[0];
-            c.fdir1[1] = r->e[1];
+            c.fdir1[0] = n[0];
+            c.fdir1[1] = n[1];
         }
-        if (!isfinite(r->phi) || !isfinite(r->t1[0]) || !isfinite(r->t1[1]))
+        ch->gnorm = gn;
+        ch->n[0] = n[0];
+        ch->n[1] = n[1];
+        if (!isfinite(r->phi) || !isfinite(r->p[0]) || !isfinite(r->p[1]) || !isfinite(gn))
             return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's row is not finite");
         dJointID j = dJointCreateContact(s->world, s->contacts, &c);
         dJointAttach(j, s->body[ck->ring_body], s->body[ck->cog_body]);

@@ -16,12 +16,12 @@
  *    last 0.5 s of the chain tension, the forward speed and the damper power. With a
  *    fixed gear (the chain two-sided, as the natural solver holds it) against the natural
  *    solver at 0.125 ms: tolerances 3x the agreement measured (printed by the test;
- *    docs/engines.md), ODE 2e-4 / 1e-5 / 3e-3, MuJoCo 1e-4 / 2e-5 / 5e-4, of the order of
+ *    docs/engines.md), ODE 6e-4 / 3e-5 / 2e-3, MuJoCo 2.5e-4 / 2e-5 / 3e-4, of the order of
  *    the engines' agreement on the constrained bike (test_ode.c, test_mujoco.c). With the
  *    freewheel (the model's own), which the two engines hold one-sided and the natural
  *    solver does not (it reports the negative tension instead), MuJoCo against ODE: each
  *    finds the release and the engagement within a step, so they differ at first order
- *    in the step (measured 4e-3, 6e-5 and 3e-3; tolerances 1.2e-2, 2e-4, 1e-2). A wrong
+ *    in the step (measured 3.7e-3, 5e-5 and 4.8e-3; tolerances 1.2e-2, 2e-4, 1.5e-2). A wrong
  *    sign or lever arm of the chain's row, a lagging tension or a missing resistance
  *    moves these by far more (a 2 % error of the row's gradient fails four checks).
  *  - compare (bob_compare_run) on the free-running model: a row per engine, each measured
@@ -30,10 +30,11 @@
  *    natural solver's.
  *  - Rigid bike (tests/models/rigid_free_bike.yaml: a hardtail, no legs, the crank of
  *    1e-3 kg and 1e-6 kg m^2, i.e. no inertia): the crank's torque balance leaves
- *    T(theta) = r_ring lambda, so the chain's tension equals T(theta) / r_ring at every
+ *    T(theta) = w_ring lambda, so the chain's tension equals T(theta) / w_ring at every
  *    sample (the rider's torque of the crank's current angle) on each engine, within
- *    1.2e-3 of the mean tension T0 / r_ring (measured 2.1e-5 natural, 4.0e-4 ODE, 3.5e-4
- *    MuJoCo: the engines' tension is a force of the step's start extrapolated to its end,
+ *    1.2e-3 of the mean tension T0 / w_ring (w_ring = N p / (2 pi), the ring's wrapping
+ *    radius in the chain relation, 0.1 % below its pitch radius; measured 2.1e-5 natural, 4.0e-4
+ * ODE, 1.0e-4 MuJoCo: the engines' tension is a force of the step's start extrapolated to its end,
  *    while T changes by ~3 % of T0 per step). The chain is a fixed gear there: T >= 0
  *    never asks it to push, and MuJoCo cannot hold a freewheel on a crank without inertia
  *    (docs/engines.md).
@@ -119,7 +120,8 @@ static int run(const bob_model *m, const bob_initial *init, const bob_backend_op
         return 0;
     }
     long n = lround(duration / dt), from = n - lround(window / dt);
-    double r_ring = m->chains[0].ring_radius;
+    const bob_chain *ch = &m->chains[0]; /* the wrapping radius N p / (2 pi) */
+    double r_ring = ch->ring_teeth ? ch->ring_teeth * ch->pitch / (2 * M_PI) : ch->ring_radius;
     int hub = m->wheels[0].hub, rider = m->chains[0].torque;
     double e0 = 0, work = 0, prev = 0, wrider = 0, wres = 0, wdamp = 0;
     double prev_parts[3] = {0, 0, 0};
@@ -222,16 +224,16 @@ static void agreement(void)
             /* the same model on the three engines (3x the agreement measured) */
             if (okr && oko)
                 agree("fixed gear, ODE at 1 ms against natural at 0.125 ms", &ode, &ref,
-                      (double[3]){2e-4, 1e-5, 3e-3});
+                      (double[3]){6e-4, 3e-5, 2e-3});
             if (okr && okm)
                 agree("fixed gear, MuJoCo at 0.5 ms against natural", &mj, &ref,
-                      (double[3]){1e-4, 2e-5, 5e-4});
+                      (double[3]){2.5e-4, 2e-5, 3e-4});
         } else if (oko && okm) {
             /* the freewheel, engine against engine: each finds the release and the engagement
              * within a step (ODE's complementarity, MuJoCo's limit row made at the step's
              * start), so their tensions differ at first order in the step */
             agree("freewheel, MuJoCo at 0.5 ms against ODE at 1 ms", &mj, &ode,
-                  (double[3]){1.2e-2, 2e-4, 1e-2});
+                  (double[3]){1.2e-2, 2e-4, 1.5e-2});
             CHECK(ode.slack_samples > 0 && mj.slack_samples > 0,
                   "freewheel: the engines report slack (%d, %d samples)", ode.slack_samples,
                   mj.slack_samples);
@@ -267,7 +269,9 @@ static void rigid(void)
         bob_model_free(m);
         return;
     }
-    double mean = m->torques[m->chains[0].torque].mean / m->chains[0].ring_radius; /* N */
+    const bob_chain *ch = &m->chains[0];
+    double w_ring = ch->ring_teeth * ch->pitch / (2 * M_PI); /* m: the wrapping radius */
+    double mean = m->torques[ch->torque].mean / w_ring;      /* N */
     const bob_backend_ops *be[3] = {&bob_backend_natural, &bob_backend_ode, &bob_backend_mujoco};
     double dts[3] = {1e-3, BOB_ODE_DEFAULT_DT, BOB_MUJOCO_DEFAULT_DT};
     for (int b = 0; b < 3; b++) {

@@ -53,21 +53,21 @@
  *    lag by 2 x timeconst x speed). The torques on the clock change its speed by < 1e-10
  *    rad/s over a run; its reaction gives the driver's power.
  *
- * The chain of the free-running variant (sim/engine_chain.h: one holonomic relation Phi,
- * whose gradient is the run's direction e on the two tangent points). MuJoCo's spatial
+ * The chain of the free-running variant (sim/engine_chain.h: one holonomic relation Phi of
+ * the sprockets' rotations and the upper run's length and direction). MuJoCo's spatial
  * tendons cannot give the common tangent of two sprockets (a wrapping geom must sit
  * between two sites) nor follow the sprockets' rotations, so the chain is a fixed tendon
  * over every joint of the tree whose coefficients bobsim sets before each step to the
- * gradient of Phi in the joint coordinates (e on the tangent points' Jacobians, mj_jac),
- * with the offset of its equality (a fixed gear) or its upper limit (a freewheel:
- * one-sided, the tension >= 0) set so that the row's residual is Phi itself: a custom
- * constraint row, linearized at the step's start like every MuJoCo constraint, with the
- * equalities' softness. Its inverse weight, which scales MuJoCo's regularization and
- * which MuJoCo computed with coefficients 0, is J M^-1 J^T at the start. The row's force
- * (efc_force) is the tension; the freewheel takes up the slack as in the ODE backend. The
- * road's loads (for the rolling resistance): in this variant (or with rolling resistance)
- * each wheel root has a slide in y too, held at 0 by a joint equality whose force is the
- * load.
+ * gradient of Phi in the joint coordinates (G on the sprocket centres' translational
+ * Jacobians, the wrapping radii on the bodies' rotational ones, mj_jac), with the offset
+ * of its equality (a fixed gear) or its upper limit (a freewheel: one-sided, the tension
+ * >= 0) set so that the row's residual is Phi itself: a custom constraint row, linearized
+ * at the step's start like every MuJoCo constraint, with the equalities' softness. Its
+ * inverse weight, which scales MuJoCo's regularization and which MuJoCo computed with
+ * coefficients 0, is J M^-1 J^T at the start. The row's force (efc_force) is the tension;
+ * the freewheel takes up the slack as in the ODE backend. The road's loads (for the
+ * rolling resistance): in this variant (or with rolling resistance) each wheel root has
+ * a slide in y too, held at 0 by a joint equality whose force is the load.
  *
  * Loads. MuJoCo's gravity is off; every load of sim/mechanics.c (gravity on the grade,
  * springs, dampers, pedalling torques, the chain force) is evaluated at the step's start

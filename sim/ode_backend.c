@@ -46,20 +46,19 @@
  * wheel could lift off; it never does in the reference runs (docs).
  *
  * The chain of the free-running variant (sim/engine_chain.h: one holonomic relation Phi of
- * the sprockets' rotations and the upper run's length and direction, whose rate is the
- * relative velocity along the run of the two bodies' material points on it). ODE has no
- * joint for it (its transmission joint ignores the run's change of length and direction
- * and leaves the plane), so it is a contact joint made each step between the crank and the
- * rear wheel at the ring's tangent point, whose rows act along the run: with the
- * freewheel the normal row, normal e (the run's direction from the ring to the cog),
- * depth Phi, one-sided (it pulls the ring along e and the cog against it and never
+ * the sprockets' rotations and the upper run's length and direction, whose row is that of
+ * a tension along one line parallel to its gradient G). ODE has no joint for it (its
+ * transmission joint ignores the run's change of length and direction and leaves the
+ * plane), so it is a contact joint made each step between the crank and the rear wheel
+ * at a point of that line, its rows along n = G / |G|: with the freewheel the normal row,
+ * depth Phi / |G|, one-sided (it pulls the ring along n and the cog against it and never
  * pushes), corrected within the step (soft ERP 1, the world's CFM); with a fixed gear the
- * first friction row along e, unbounded, its target velocity Phi / h (the normal row
- * along z, idle in the plane). The row's reaction (dJointSetFeedback) is the chain's
- * tension. In a step in which it carried none, the freewheel takes up the slack (C0
- * moves by Phi < 0): the cog overruns on its hub and the chain engages again as soon as
- * the crank catches up, with no slack remembered. The rolling contacts' normal reactions
- * are the road's loads, which the rolling resistance takes.
+ * first friction row along n, unbounded, its target velocity Phi / (|G| h) (the normal
+ * row along z, idle in the plane). The row's reaction (dJointSetFeedback) over |G| is the
+ * chain's tension. In a step in which it carried none, the freewheel takes up the slack
+ * (C0 moves by Phi < 0): the cog overruns on its hub and the chain engages again as soon
+ * as the crank catches up, with no slack remembered. The rolling contacts' normal
+ * reactions are the road's loads, which the rolling resistance takes.
  *
  * Stepping. dWorldStep (the direct Dantzig LCP solver), fixed step h, by default;
  * bob_ode_options (--ode-stepper quick) chooses dWorldQuickStep, ODE's projected SOR,

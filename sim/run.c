@@ -1239,12 +1239,14 @@ bob_status bob_simulate(bob_model *m, const bob_run_options *opt, bob_run *out, 
     memset(out, 0, sizeof *out);
     bob_status st;
     const bob_backend_ops *be = opt->backend ? opt->backend : &bob_backend_natural;
-    if (bob_model_free_running(m) && be != &bob_backend_natural && be != &bob_backend_rmatrix) {
-        /* the engines do not have the chain constraint yet, and ALI3-P's resistances are
-         * not checked (its energy balance misses): refused, not run wrong */
+    if (bob_model_free_running(m) && be != &bob_backend_natural && be != &bob_backend_rmatrix &&
+        be != &bob_backend_ode && be != &bob_backend_mujoco) {
+        /* ALI3-P's resistances are not checked (its energy balance misses): refused, not
+         * run wrong; ODE and MuJoCo hold the chain as a row of their own (engine_chain.h) */
         bob_error_set(err, m, NULL,
                       "the chain constraint (chain.model: constraint) runs on the natural "
-                      "solver's R-matrix method only (--backend natural or rmatrix), not on %s",
+                      "solver's R-matrix method (--backend natural or rmatrix), ode and mujoco, "
+                      "not on %s",
                       be->name);
         return BOB_ERR_INPUT;
     }

@@ -652,11 +652,6 @@ int main(int argc, char **argv)
         return rc;
     }
     if (paths) return bench_paths(path, optimize, repeat, callgrind_optimize);
-    if (startup) {
-        char dir[4096];
-        own_directory(dir, sizeof dir);
-        return startup_rows(dir, path, repeat, valgrind_present(), 1);
-    }
     if (free_path) {
         bob_model *m;
         bob_error err = {0};
@@ -666,11 +661,17 @@ int main(int argc, char **argv)
         int ok = bob_model_free_running(m) && !m->ndrivers;
         bob_model_free(m);
         if (!ok)
-            return bob_cli_fail(2, "--free: %s is no free-running model (a chain constraint, "
-                                   "no driver)",
+            return bob_cli_fail(2,
+                                "--free: %s is no free-running model (a chain constraint, "
+                                "no driver)",
                                 free_path);
         bob_cli_stop_runs_on_signal();
         return bench_free(path, free_path, repeat);
+    }
+    if (startup) {
+        char dir[4096];
+        own_directory(dir, sizeof dir);
+        return startup_rows(dir, path, repeat, valgrind_present(), 1);
     }
     bob_cli_stop_runs_on_signal();
     const bob_backend_ops *backends[3] = {&bob_backend_natural, &bob_backend_ode,

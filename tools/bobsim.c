@@ -283,11 +283,16 @@ static void print_free_steady(const bob_model *m, const bob_run *r)
         printf("%-34s %14.2f\n", "phase lag (crank deg)", r->metrics.phase_lag_crank_deg);
     }
     printf("%-34s %14.2f\n", "wall time to the answer (ms)", r->steady_seconds * 1e3);
-    if (fm->slack_samples)
+    if (fm->slack_samples && fm->tension_min < 0)
         fprintf(stderr,
                 "bobsim: warning: the chain's tension is negative in %d samples of the turn "
                 "(smallest %.1f N)\n",
                 fm->slack_samples, fm->tension_min);
+    else if (fm->slack_samples) /* ODE's and MuJoCo's freewheel overran */
+        fprintf(stderr,
+                "bobsim: warning: the chain is slack (the freewheel overruns) in %d samples of "
+                "the turn\n",
+                fm->slack_samples);
 }
 
 static int cmd_simulate(int argc, char **argv)

@@ -100,6 +100,11 @@ typedef struct bob_run {
     bob_free_metrics free;  /* the free-running variant's steady state (known 0 otherwise) */
 } bob_run;
 
+/* The free-running metrics (r->free) and the measurements (r->metrics, r->speed) of the
+ * last crank revolution of a run of a free-running model (r->steps_per_rev becomes its
+ * steps). BOB_ERR_DIVERGED when the crank did not turn once. */
+bob_status bob_run_free_revolution(const bob_model *m, bob_run *r, bob_error *err);
+
 /* Runs m (may be updated: sag lengths resolve to free lengths) and measures.
  *
  * Periodic steady state (opt->steady). A bike pedalled at constant cadence is periodic in

@@ -8,6 +8,7 @@ target_sources(bobsim_obj PRIVATE
   mechanics.c
   spring.c
   natural/constraints.c
+  natural/chain.c
   natural/partition.c
   natural/fixed_lu.c
   natural/position.c
@@ -20,6 +21,7 @@ target_sources(bobsim_obj PRIVATE
   measure.c
   run.c
   backend_check.c
+  engine_chain.c
   engine_module.c
   compare.c
   benchmark.c

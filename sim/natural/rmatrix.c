@@ -99,12 +99,13 @@ static double r_norm(const nat *s)
 }
 
 /* 1 when nothing does work on the model but gravity, springs and the constraints (no
- * damper, torque, chain, nor a rheonomic driver or angle), so that its energy is a
+ * damper, torque, chain, drag, rolling resistance, nor a rheonomic driver or angle), so that its energy is a
  * constant of the motion that a step may only change by its truncation error. */
 static int is_conservative(const nat *s)
 {
     const bob_model *m = s->m;
     if (m->ntorques > 0 || m->nchains > 0) return 0;
+    if (m->resistance.drag_body >= 0 || m->resistance.crr > 0) return 0; /* drag, rolling */
     for (int k = 0; k < m->nsprings; k++)
         if (m->springs[k].damping != 0) return 0;
     for (int k = 0; k < s->sys->ncons; k++) {
@@ -177,6 +178,12 @@ static bob_status nat_create(const bob_model *m, const bob_initial *init, double
     double zdd[8];
     if (st == BOB_OK) st = nat_evaluate(s, zdd);
     if (st == BOB_OK) nat_wheel_loads(s);
+    /* the rolling resistance's loads: the start's accelerations with their own (a fixed
+     * point, contracting by ~crr: three passes leave ~1e-6 of the first's error) */
+    for (int pass = 0; pass < 3 && st == BOB_OK && m->resistance.crr > 0; pass++) {
+        st = nat_evaluate(s, zdd);
+        if (st == BOB_OK) nat_wheel_loads(s);
+    }
     if (st == BOB_OK) {
         s->r_norm = r_norm(s);
         s->r_switch = fmax(R_SWITCH_MIN, R_SWITCH_GROWTH * s->r_norm);
@@ -297,6 +304,10 @@ static bob_status try_step(nat *s, const double *q0, const double *qd0, const do
         st = nat_evaluate_at(s, z, zd, zdd);
         s->position_once = 0;
         if (st != BOB_OK) return st;
+        /* the rolling resistance's normal loads follow the iteration: each evaluation takes
+         * those of the one before, so that the accepted one has its own to the Newton
+         * tolerance (the loads depend on the accelerations being solved for) */
+        if (s->m->resistance.crr > 0) nat_wheel_loads(s);
         double dz[8], size = 0, scale = 0;
         for (int c = 0; c < f; c++)
             dz[c] = -(g[c] - zdd[c]);
@@ -369,6 +380,11 @@ void nat_wheel_loads(nat *s)
     nat_solve_dependent_transposed(s, b);
     for (int w = 0; w < s->m->nwheels; w++)
         s->wheel_load[w] = s->wheel_k[w] >= 0 ? -b[s->wheel_k[w]] : NAN;
+    /* a chain constraint's multiplier is its tension (chain.c) */
+    for (int k = 0; k < s->m->nchains; k++) {
+        int row = s->sys->chain_rows[k], at = row >= 0 ? s->row_k[row] : -1;
+        s->chain_tension[k] = at >= 0 ? b[at] : NAN;
+    }
     for (int l = 0; l < s->m->nlinks; l++) {
         const cons *c = &s->sys->c[s->sys->link_cons[l]];
         int k = s->row_k[c->row];
@@ -516,6 +532,8 @@ static void nat_state(const void *ctx, bob_backend_state *out)
     out->driver_power = s->driver_power;
     out->wheel_load = s->m->nwheels ? s->wheel_load : NULL;
     out->link_torque = s->m->nlinks ? s->link_torque : NULL;
+    out->chain_tension = s->m->nchains ? s->chain_tension : NULL;
+    out->chain_slack = 0;
 }
 
 static void nat_stats(const void *ctx, bob_solver_stats *out)

@@ -99,8 +99,9 @@ static double r_norm(const nat *s)
 }
 
 /* 1 when nothing does work on the model but gravity, springs and the constraints (no
- * damper, torque, chain, drag, rolling resistance, nor a rheonomic driver or angle), so that its energy is a
- * constant of the motion that a step may only change by its truncation error. */
+ * damper, torque, chain, drag, rolling resistance, nor a rheonomic driver or angle), so
+ * that its energy is a constant of the motion that a step may only change by its
+ * truncation error. */
 static int is_conservative(const nat *s)
 {
     const bob_model *m = s->m;

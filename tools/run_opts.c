@@ -184,14 +184,6 @@ int bob_run_opts_parse(bob_run_opts *o, int argc, char **argv, int *i, int *stat
                          o->unused_why ? o->unused_why : "see --help");
         return 1;
     }
-    if (strcmp(a, "--quiet") == 0) {
-        o->quiet = 1;
-        return 1;
-    }
-    if (strcmp(a, "--steady") == 0) {
-        o->steady = 1;
-        return 1;
-    }
     if (strncmp(a, "--mujoco-", 9) == 0 || strcmp(a, "--export-mjcf") == 0) {
         if (*i + 1 >= argc) {
             *status = bob_cli_fail(2, "option %s needs a value", a);
@@ -215,6 +207,8 @@ int bob_run_opts_parse(bob_run_opts *o, int argc, char **argv, int *i, int *stat
         return 1;
     }
     const bob_opt table[] = {
+        {.name = "--quiet", .kind = BOB_OPT_FLAG, .to = &o->quiet, .flag = 1},
+        {.name = "--steady", .kind = BOB_OPT_FLAG, .to = &o->steady, .flag = 1},
         {.name = "--legs",
          .kind = BOB_OPT_WORD,
          .to = &o->legs,

@@ -45,6 +45,21 @@
  * in velocity. The normal row is one-sided, unlike the natural solver's y_hub = R: a
  * wheel could lift off; it never does in the reference runs (docs).
  *
+ * The chain of the free-running variant (sim/engine_chain.h: one holonomic relation Phi of
+ * the sprockets' rotations and the upper run's length and direction, whose row is that of
+ * a tension along one line parallel to its gradient G). ODE has no joint for it (its
+ * transmission joint ignores the run's change of length and direction and leaves the
+ * plane), so it is a contact joint made each step between the crank and the rear wheel
+ * at a point of that line, its rows along n = G / |G|: with the freewheel the normal row,
+ * depth Phi / |G|, one-sided (it pulls the ring along n and the cog against it and never
+ * pushes), corrected within the step (soft ERP 1, the world's CFM); with a fixed gear the
+ * first friction row along n, unbounded, its target velocity Phi / (|G| h) (the normal
+ * row along z, idle in the plane). The row's reaction (dJointSetFeedback) over |G| is the
+ * chain's tension. In a step in which it carried none, the freewheel takes up the slack
+ * (C0 moves by Phi < 0): the cog overruns on its hub and the chain engages again as soon
+ * as the crank catches up, with no slack remembered. The rolling contacts' normal
+ * reactions are the road's loads, which the rolling resistance takes.
+ *
  * Stepping. dWorldStep (the direct Dantzig LCP solver), fixed step h, by default;
  * bob_ode_options (--ode-stepper quick) chooses dWorldQuickStep, ODE's projected SOR,
  * whose cost grows about linearly with the bodies where dWorldStep's grows as their
@@ -95,13 +110,16 @@
  * should coincide (a shared point as seen from each of its bodies, a fixed point from its
  * place), a slider's point off its line, the hub's height error and slip (m);
  * driver_power = the sum over the motors of their torque (dJointSetFeedback) times the
- * relative angular velocity (W, extrapolated).
+ * relative angular velocity (W, extrapolated); the chains' tensions and (free-running, or
+ * with rolling resistance) the road's loads, forces of the step's start extrapolated a
+ * whole step to its end like the motors' power (a freewheeling chain's never below 0).
  */
 #include "nullarg.h"
 #include "ode_backend.h"
 
 #include "bob_limits.h"
 #include "backend_check.h"
+#include "engine_chain.h"
 #include "mechanics.h"
 
 #include <math.h>
@@ -134,6 +152,17 @@ typedef struct ode_motor {
     dJointFeedback fb;
 } ode_motor;
 
+/* A chain constraint (the free-running variant): its row, rebuilt every step. */
+typedef struct ode_chain {
+    bob_chain_row row;
+    double n[2], gnorm; /* the row's unit direction and |G| in the last step */
+    dJointFeedback fb;
+    double lambda;       /* N: the row's tension in the last step (the force of its start) */
+    double lambda_prev;  /* N: the step before */
+    double tension;      /* N: reported at t (extrapolated to the step's end) */
+    int taut, taut_prev; /* 1: the row carried tension in the last step / the one before */
+} ode_chain;
+
 typedef struct ode_ctx {
     const bob_model *m;
     dWorldID world;
@@ -160,6 +189,13 @@ typedef struct ode_ctx {
     int broken;          /* 1: an ODE error abandoned the world (no further steps) */
     bob_ode_options opt; /* the settings at create */
     dThreadingImplementationID threading; /* the world's own (self-threaded) job queue */
+    ode_chain *chain;                     /* the chain constraints */
+    int nchain;
+    double *chain_tension;    /* per model chain: N, reported (0 for a chain that is a force) */
+    int *chain_taut;          /* per model chain: 1 the chain pulls, 0 it is slack (freewheeling) */
+    dJointFeedback *wheel_fb; /* per wheel: the rolling contact's reaction in the last step */
+    double *wheel_raw;        /* per wheel: the road's normal load in the last step (N) */
+    double *wheel_load;       /* per wheel: reported at t (extrapolated), free-running only */
 } ode_ctx;
 
 /* ---- options ------------------------------------------------------------------------- */
@@ -496,6 +532,12 @@ static void ctx_free(ode_ctx *s)
     free(s->vraw);
     free(s->vprev);
     free(s->loads);
+    free(s->chain);
+    free(s->chain_tension);
+    free(s->chain_taut);
+    free(s->wheel_fb);
+    free(s->wheel_raw);
+    free(s->wheel_load);
     free(s);
 }
 
@@ -742,6 +784,17 @@ static bob_status build(ode_ctx *s, const bob_initial *init, bob_error *err)
         const bob_wheel *wh = &m->wheels[w];
         s->slip0[w] = init->pos[2 * wh->hub] + wh->radius * s->phi[wh->body];
     }
+    for (int k = 0; k < m->nchains; k++) {
+        const bob_chain *c = &m->chains[k];
+        s->chain_taut[k] = 1;
+        s->chain_tension[k] = NAN; /* a prescribed chain force */
+        if (c->model != BOB_CHAIN_CONSTRAINT) continue;
+        ode_chain *ch = &s->chain[s->nchain++];
+        bob_status st = bob_chain_row_init(m, k, init->pos, s->phi[c->ring_body],
+                                           s->phi[c->cog_body], &ch->row, "ODE backend", err);
+        if (st != BOB_OK) return st;
+        ch->taut = ch->taut_prev = 1;
+    }
     return add_motors(s, err);
 }
 
@@ -753,7 +806,7 @@ static bob_status ode_step(void *ctx, bob_error *err);
  * that starts with an acceleration). A trial step from the initial state gives
  * h a(0) = v1 - v0 for every body; the world is then put back and started with
  * v(-h/2) = v0 - (v1 - v0) / 2, the reported state at t = 0 staying the initial one. */
-static bob_status half_kick(ode_ctx *s, bob_error *err)
+static bob_status half_kick_pass(ode_ctx *s, double back, bob_error *err)
 {
     const bob_model *m = s->m;
     int nb = m->nbodies, n2 = 2 * m->npoints;
@@ -773,8 +826,26 @@ static bob_status half_kick(ode_ctx *s, bob_error *err)
     memcpy(&save[15 * nb], s->vel, sizeof *save * (size_t)n2);
     memcpy(&save[15 * nb + n2], s->pos, sizeof *save * (size_t)n2);
     double t = s->t, violation = s->violation;
+    ode_chain *rows = malloc(sizeof *rows * ((size_t)s->nchain + 1));
+    if (!rows) {
+        free(save);
+        return BOB_ERR_INTERNAL;
+    }
+    memcpy(rows, s->chain, sizeof *rows * (size_t)s->nchain);
     bob_status st = ode_step(s, err);
     if (st == BOB_OK) {
+        /* the chains' rows as at t = 0, their tensions and the road's loads the trial
+         * step's, those of t = 0 */
+        for (int i = 0; i < s->nchain; i++) {
+            ode_chain *ch = &s->chain[i];
+            ch->row = rows[i].row;
+            ch->taut_prev = ch->taut;
+            ch->lambda_prev = ch->lambda;
+            ch->tension = ch->lambda;
+            s->chain_tension[ch->row.chain] = ch->tension;
+        }
+        for (int w = 0; w < m->nwheels; w++)
+            s->wheel_load[w] = s->wheel_raw[w];
         for (int b = 0; b < nb; b++) {
             const double *x = &save[15 * b];
             const dReal *v = dBodyGetLinearVel(s->body[b]), *w = dBodyGetAngularVel(s->body[b]);
@@ -782,9 +853,9 @@ static bob_status half_kick(ode_ctx *s, bob_error *err)
             dBodySetPosition(s->body[b], x[0], x[1], x[2]);
             dQuaternion q = {x[3], x[4], x[5], x[6]};
             dBodySetQuaternion(s->body[b], q);
-            dBodySetLinearVel(s->body[b], x[7] - 0.5 * (v1[0] - x[7]), x[8] - 0.5 * (v1[1] - x[8]),
-                              0.0);
-            dBodySetAngularVel(s->body[b], 0.0, 0.0, x[12] - 0.5 * (w1[2] - x[12]));
+            dBodySetLinearVel(s->body[b], x[7] - back * (v1[0] - x[7]),
+                              x[8] - back * (v1[1] - x[8]), 0.0);
+            dBodySetAngularVel(s->body[b], 0.0, 0.0, x[12] - back * (w1[2] - x[12]));
             s->phi[b] = x[13];
             s->raw[b] = x[14];
         }
@@ -798,8 +869,22 @@ static bob_status half_kick(ode_ctx *s, bob_error *err)
          * was only a placeholder) */
         s->driver_power = s->power_raw;
     }
+    free(rows);
     free(save);
     return st;
+}
+
+/* The rolling resistance takes the road's normal loads of the step's start, which the
+ * start does not know: trial steps that go back to the start (back = 0) give them (each
+ * takes the loads of the one before; three leave ~crr^3 of the first's error, as in the
+ * natural solver's start), then the half-kick's own. */
+static bob_status half_kick(ode_ctx *s, bob_error *err)
+{
+    for (int pass = 0; pass < 3 && s->m->resistance.crr > 0; pass++) {
+        bob_status st = half_kick_pass(s, 0.0, err);
+        if (st != BOB_OK) return st;
+    }
+    return half_kick_pass(s, 0.5, err);
 }
 
 static bob_status ode_create(const bob_model *m, const bob_initial *init, double dt, void **ctx,
@@ -836,9 +921,16 @@ static bob_status ode_create(const bob_model *m, const bob_initial *init, double
     s->vraw = calloc((size_t)nb * 3, sizeof *s->vraw);
     s->vprev = calloc((size_t)nb * 3, sizeof *s->vprev);
     s->loads = calloc((size_t)bob_loads_max(m) + 1, sizeof *s->loads);
+    s->chain = calloc((size_t)m->nchains + 1, sizeof *s->chain);
+    s->chain_tension = calloc((size_t)m->nchains + 1, sizeof *s->chain_tension);
+    s->chain_taut = calloc((size_t)m->nchains + 1, sizeof *s->chain_taut);
+    s->wheel_fb = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_fb);
+    s->wheel_raw = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_raw);
+    s->wheel_load = calloc((size_t)m->nwheels + 1, sizeof *s->wheel_load);
     if (!s->body || !s->phi || !s->raw || !s->offset || !s->point_body || !s->point_slot ||
         !s->slip0 || !s->motor || !s->slider_rel0 || !s->pos || !s->vel || !s->vraw || !s->vprev ||
-        !s->loads) {
+        !s->loads || !s->chain || !s->chain_tension || !s->chain_taut || !s->wheel_fb ||
+        !s->wheel_raw || !s->wheel_load) {
         ctx_free(s);
         bob_error_set(err, m, NULL, "ODE backend: out of memory");
         return BOB_ERR_INTERNAL;
@@ -905,6 +997,45 @@ static void flatten(dBodyID b)
     dBodySetAngularVel(b, 0.0, 0.0, w[2]);
 }
 
+/* After a step: the chains' tensions (the rows' reactions, forces of the step's start,
+ * extrapolated a whole step to its end like the motors' power while the chain stays taut),
+ * the freewheel taking up a slack run, the chain's residual in the violation, and the
+ * road's normal loads (the rolling contacts' reactions, extrapolated the same way). 0 when
+ * a chain has no upper run. */
+static int chain_update(ode_ctx *s)
+{
+    const bob_model *m = s->m;
+    for (int w = 0; w < m->nwheels; w++) {
+        double n = s->wheel_fb[w].f1[1]; /* N: the road's push on the wheel */
+        s->wheel_load[w] = s->steps > 1 ? 2 * n - s->wheel_raw[w] : n;
+        s->wheel_raw[w] = n;
+    }
+    for (int i = 0; i < s->nchain; i++) {
+        ode_chain *ch = &s->chain[i];
+        const bob_chain *ck = &m->chains[ch->row.chain];
+        /* the contact's force on the ring along n is |G| lambda */
+        double lam = (ch->fb.f1[0] * ch->n[0] + ch->fb.f1[1] * ch->n[1]) / ch->gnorm;
+        ch->lambda_prev = ch->lambda;
+        ch->taut_prev = ch->taut;
+        ch->lambda = lam;
+        ch->taut = !ck->freewheel || lam > 0;
+        if (!bob_chain_row_eval(m, s->pos, s->phi[ck->ring_body], s->phi[ck->cog_body], &ch->row))
+            return 0;
+        if (ck->freewheel && !ch->taut && ch->row.phi < 0) {
+            ch->row.c0 += ch->row.phi; /* the cog overran: the freewheel takes the slack up */
+            ch->row.phi = 0;
+        }
+        int both = ch->taut && ch->taut_prev && s->steps > 1;
+        ch->tension = both ? 2 * lam - ch->lambda_prev : lam;
+        if (ck->freewheel) ch->tension = fmax(ch->tension, 0.0); /* overshoot at a release */
+        s->chain_tension[ch->row.chain] = ch->tension;
+        s->chain_taut[ch->row.chain] = ch->taut;
+        double gap = ck->freewheel ? fmax(ch->row.phi, 0.0) : fabs(ch->row.phi);
+        s->violation = fmax(s->violation, gap);
+    }
+    return 1;
+}
+
 static bob_status ode_step_guarded(void *ctx, bob_error *err)
 {
     ode_ctx *s = ctx;
@@ -920,7 +1051,9 @@ static bob_status ode_step_guarded(void *ctx, bob_error *err)
                            m->bodies[b].name, fabs(w[2]), hypot(v[0], v[1]));
     }
     /* the loads at the start of the step */
-    int nl = bob_loads_eval(m, s->pos, s->vel, t, BOB_LOADS_ALL, s->loads);
+    /* the rolling resistance with the road's loads now (those reported at t) */
+    int nl = bob_loads_eval_rolling(m, s->pos, s->vel, t, BOB_LOADS_ALL,
+                                    m->resistance.crr > 0 ? s->wheel_load : NULL, s->loads);
     for (int i = 0; i < nl; i++) {
         const bob_load *l = &s->loads[i];
         if (!isfinite(l->f[0]) || !isfinite(l->f[1]) || !isfinite(l->torque) ||
@@ -965,6 +1098,52 @@ static bob_status ode_step_guarded(void *ctx, bob_error *err)
                            wh->name);
         dJointID j = dJointCreateContact(s->world, s->contacts, &c);
         dJointAttach(j, s->body[wh->body], 0);
+        dJointSetFeedback(j, &s->wheel_fb[w]);
+    }
+    /* the chain constraints: one row each, a force along G through the line point p */
+    for (int i = 0; i < s->nchain; i++) {
+        ode_chain *ch = &s->chain[i];
+        const bob_chain *ck = &m->chains[ch->row.chain];
+        if (!bob_chain_row_eval(m, s->pos, s->phi[ck->ring_body], s->phi[ck->cog_body], &ch->row))
+            return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's sprockets overlap");
+        const bob_chain_row *r = &ch->row;
+        /* the row: a force along G through the line point p, of unit direction n = G / |G|
+         * (the row is Phi's divided by |G|) */
+        double gn = hypot(r->g[0], r->g[1]), n[2] = {r->g[0] / gn, r->g[1] / gn};
+        dContact c;
+        memset(&c, 0, sizeof c);
+        c.geom.pos[0] = r->p[0];
+        c.geom.pos[1] = r->p[1];
+        if (ck->freewheel) {
+            /* the normal row: one-sided, it pulls the ring along +n (body 1) and the cog
+             * along -n, never pushes; its depth is the stretch Phi / |G|, corrected in one
+             * step */
+            c.surface.mode = dContactSoftERP | dContactSoftCFM;
+            c.surface.mu = 0.0;
+            c.surface.soft_erp = MOTOR_GAIN;
+            c.surface.soft_cfm = s->opt.cfm;
+            c.geom.normal[0] = n[0];
+            c.geom.normal[1] = n[1];
+            c.geom.depth = r->phi / gn;
+        } else {
+            /* a fixed gear: the friction row along n, unbounded (mu infinite), its target
+             * velocity the feedback of Phi; the normal row along z is idle (planar motion) */
+            c.surface.mode = dContactFDir1 | dContactMu2 | dContactMotion1;
+            c.surface.mu = dInfinity;
+            c.surface.mu2 = 0.0;
+            c.surface.motion1 = MOTOR_GAIN * r->phi / (gn * h);
+            c.geom.normal[2] = 1.0;
+            c.fdir1[0] = n[0];
+            c.fdir1[1] = n[1];
+        }
+        ch->gnorm = gn;
+        ch->n[0] = n[0];
+        ch->n[1] = n[1];
+        if (!isfinite(r->phi) || !isfinite(r->p[0]) || !isfinite(r->p[1]) || !isfinite(gn))
+            return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's row is not finite");
+        dJointID j = dJointCreateContact(s->world, s->contacts, &c);
+        dJointAttach(j, s->body[ck->ring_body], s->body[ck->cog_body]);
+        dJointSetFeedback(j, &ch->fb);
     }
     int stepped =
         s->opt.stepper == BOB_ODE_QUICK ? dWorldQuickStep(s->world, h) : dWorldStep(s->world, h);
@@ -990,6 +1169,8 @@ static bob_status ode_step_guarded(void *ctx, bob_error *err)
     s->t = t + h;
     s->steps++;
     read_state(s);
+    if ((s->nchain > 0 || m->resistance.crr > 0) && !chain_update(s))
+        return fail_at(s, err, BOB_ERR_DIVERGED, "the chain's sprockets overlap");
     for (int w = 0; w < m->nwheels; w++) {
         double lift = s->pos[2 * m->wheels[w].hub + 1] - m->wheels[w].radius;
         if (lift > MAX_LIFT)
@@ -1110,10 +1291,15 @@ static void ode_state(const void *ctx, bob_backend_state *out)
     out->vel = s->vel;
     out->violation = s->violation;
     out->driver_power = s->driver_power;
-    out->wheel_load = NULL; /* one-sided contact: a lift-off stops the run instead */
+    /* the road's loads (the rolling contacts' reactions) in the free-running variant, which
+     * needs them for the rolling resistance; otherwise none (a lift-off stops the run) */
+    out->wheel_load =
+        bob_model_free_running(s->m) || s->m->resistance.crr > 0 ? s->wheel_load : NULL;
     out->link_torque = NULL;
-    out->chain_tension = NULL;
+    out->chain_tension = s->nchain ? s->chain_tension : NULL;
     out->chain_slack = 0;
+    for (int k = 0; k < s->m->nchains; k++)
+        out->chain_slack |= !s->chain_taut[k];
 }
 
 static void ode_stats(const void *ctx, bob_solver_stats *out)

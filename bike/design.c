@@ -46,7 +46,7 @@ static const char *const extra_names[BOB_X_COUNT] = {
     "wheelbase_m", "bb_height_m", "s_eq_m",        "leverage",
     "s_min_m",     "s_max_m",     "anti_squat_pct"};
 
-#define STROKE_SCALE 0.01 /* m: the shock constraints in units of 10 mm */
+#define STROKE_SCALE BOB_DESIGN_STROKE_SCALE /* m: the shock constraints in units of 10 mm */
 #define MAX_SIGNS 64
 
 /* One orientation of the branch signature: sign of cross(u - p, v - p) at sag. */

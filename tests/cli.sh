@@ -98,6 +98,39 @@ if awk -F, 'NR == 2 && $8 == "yes" && $9 == 0 { a = 1 } NR == 4 && $8 == "no" &&
 grep -Eq "tops out: it reaches [0-9.]+ mm, [0-9.]+ mm beyond its full extension [0-9.]+ mm" \
     "$out/top.err" && grep -q "beyond full extension (mm)" "$out/top.txt" \
   && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL: simulate's stroke report"; }
+# uq past the stroke: a pivot height uniform over 0-0.16 m; the samples above ~0.11 m top
+# out (a pivot that high extends the shock under the chain pull): each row says whether it
+# stayed in the stroke and by how much it left it, the count goes to the summary and a
+# warning to stderr; a sample inside the stroke has "yes" and 0
+"$bobsim" uq models/single_pivot.yaml --vary pivot_height=uniform:0:0.16 --samples 8 --legs fixed \
+    --revolutions 2 --quiet --csv "$out/uqs.csv" >"$out/uqs.txt" 2>"$out/uqs.err"
+if [ "$(head -1 "$out/uqs.csv" | cut -d, -f8-10)" = "in_stroke,beyond_extension_mm,beyond_compression_mm" ] &&
+   awk -F, 'NR > 1 && $8 == "no" && $9 > 0.5 { o++ } NR > 1 && $8 == "yes" && $9 == 0 && $10 == 0 { i++ }
+            END { exit !(o >= 1 && i >= 1) }' "$out/uqs.csv" &&
+   n=$(awk -F, 'NR > 1 && $8 == "no"' "$out/uqs.csv" | wc -l) &&
+   grep -q "^# $n run(s) left the shock's stroke: up to [0-9.]* mm beyond full extension" "$out/uqs.txt" &&
+   grep -q "warning: $n of 8 run(s) left the shock's stroke" "$out/uqs.err"; then pass=$((pass + 1)); else
+  fail=$((fail + 1)); echo "FAIL: stroke marks in uq"; cat "$out/uqs.csv" "$out/uqs.err"; fi
+# explore: a simulated design that leaves the stroke is infeasible by shock_in_motion
+# (its CSV column), counted and warned about (no screening: every design simulated)
+"$bobsim" explore models/four_bar.yaml --samples 64 --no-screen --quiet --csv "$out/exs.csv" \
+    >"$out/exs.txt" 2>"$out/exs.err"
+col=$(head -1 "$out/exs.csv" | tr ',' '\n' | grep -nx shock_in_motion | cut -d: -f1)
+n=$(awk -F, -v c="${col:-0}" 'NR > 1 && c > 0 && $c != "" && $c > 0' "$out/exs.csv" | wc -l)
+if [ -n "$col" ] && [ "$n" -ge 1 ] &&
+   grep -q "^# $n simulated design(s) left the shock's stroke in the run, up to [0-9.]* mm" "$out/exs.txt" &&
+   grep -q "warning: $n design(s) left the shock's stroke" "$out/exs.err"; then pass=$((pass + 1)); else
+  fail=$((fail + 1)); echo "FAIL: stroke marks in explore (column ${col:-none}, $n rows)"; cat "$out/exs.err"; fi
+# validate on a bike whose pivot sits 0.14 m up (a copy of models/): the cases that run it
+# report the stroke left (the case's line and a warning); the shipped bike stays inside
+mkdir -p "$out/vroot" && cp -r models "$out/vroot/" &&
+  sed -i 's/^  pivot_height: {value: [0-9.e-]*,/  pivot_height: {value: 0.14,/' "$out/vroot/models/single_pivot.yaml"
+"$bobsim" validate "single pivot" --models "$out/vroot" >"$out/vs.txt" 2>"$out/vs.err"
+"$bobsim" validate "single pivot" >"$out/vs0.txt" 2>"$out/vs0.err"
+if grep -q "^    stroke: [0-9]* run(s) of this case left the shock's stroke, up to [0-9.]* mm beyond full extension" "$out/vs.txt" &&
+   grep -q "warning: validate single pivot.*left the shock's stroke" "$out/vs.err" &&
+   ! grep -q "stroke:" "$out/vs0.txt"; then pass=$((pass + 1)); else
+  fail=$((fail + 1)); echo "FAIL: stroke report in validate"; head -5 "$out/vs.txt" "$out/vs.err"; fi
 # the excitation's table: simulate (over the measured revolution) and modes (held at
 # equilibrium) print every share and the total, and the shares sum to it to round-off
 for cmd in simulate modes; do

@@ -24,14 +24,15 @@
 
 static void usage_explore(FILE *to)
 {
-    fprintf(to, "usage: bobsim explore MODEL --samples N [options]\n"
-                "Samples the design variables of MODEL (as optimize: the parameters marked\n"
-                "`design: true`, or --vars) quasi-randomly within their bounds and evaluates\n"
-                "each design with the optimizer's constraints and objective. Runs on every MPI\n"
-                "rank when started by mpirun or srun, with the same output. Options:\n"
-                "  --samples N           designs to evaluate (1 to 10000000)\n"
-                "  --design sobol|halton|lhs   the sample design (default sobol; GSL)\n"
-                "  --seed S              the Latin hypercube's seed (default 1)\n"
+    fprintf(to,
+            "usage: bobsim explore MODEL --samples N [options]\n"
+            "Samples the design variables of MODEL (as optimize: the parameters marked\n"
+            "`design: true`, or --vars) quasi-randomly within their bounds and evaluates\n"
+            "each design with the optimizer's constraints and objective. Runs on every MPI\n"
+            "rank when started by mpirun or srun, with the same output. Options:\n"
+            "  --samples N           designs to evaluate (1 to 10000000)\n"
+            "  --design sobol|halton|lhs   the sample design (default sobol; GSL)\n"
+            "  --seed S              the Latin hypercube's seed (default 1)\n"
             "  --no-screen           simulate every design; by default a design that already\n"
             "                        violates a constraint of the stroke sweep or the mass is\n"
             "                        not simulated (its power and the run's constraints empty)\n");
@@ -371,6 +372,29 @@ int bob_cmd_explore(int argc, char **argv)
     for (int i = 0; i < p->ncons; i++)
         if (worst_by[i])
             printf("#   infeasible, most violated %s: %ld\n", p->con_names[i], worst_by[i]);
+    /* the simulated designs whose shock left its stroke in the run: infeasible (the
+     * constraint shock_in_motion, a column of --csv), counted and reported */
+    int c_motion = -1;
+    for (int i = 0; i < p->ncons; i++)
+        if (strcmp(p->con_names[i], "shock_in_motion") == 0) c_motion = i;
+    long outside = 0;
+    double worst_mm = 0;
+    for (long k = 0; c_motion >= 0 && k < r.n; k++) {
+        double c = r.ens.status[k] == BOB_OK ? bob_explore_con(p, &r, k, c_motion) : NAN;
+        if (!(c > 0)) continue; /* inside the stroke, not simulated (NAN) or failed */
+        outside++;
+        worst_mm = fmax(worst_mm, c * BOB_DESIGN_STROKE_SCALE * 1e3);
+    }
+    if (outside) {
+        printf("# %ld simulated design(s) left the shock's stroke in the run, up to %.2f mm "
+               "beyond it: infeasible (constraint shock_in_motion)\n",
+               outside, worst_mm);
+        fprintf(stderr,
+                "bobsim: warning: %ld design(s) left the shock's stroke in the run, up to %.2f mm "
+                "beyond it; they are infeasible (--csv column shock_in_motion > 0, in units of "
+                "%g mm beyond the stroke)\n",
+                outside, worst_mm, BOB_DESIGN_STROKE_SCALE * 1e3);
+    }
     long best = -1;
     for (long k = 0; k < r.n; k++)
         if (r.feasible[k] &&

@@ -44,6 +44,9 @@ static void usage_uq(FILE *to)
 }
 
 enum { O_POWER, O_MEAN, O_AMPLITUDE, O_PHASE, O_COUNT };
+/* a task's values: the outputs, then the shock's stroke (known: 1 when the shock has a
+ * range; mm beyond full extension and beyond full compression, 0 inside) */
+enum { U_STROKE = O_COUNT, U_ABOVE, U_BELOW, U_COUNT };
 static const char *const out_names[O_COUNT] = {"damper_power_W", "mean_mm", "amplitude_mm",
                                                "phase_lag_deg"};
 static const char *const out_labels[O_COUNT] = {"damper power (W)", "mean (mm)", "amplitude (mm)",
@@ -89,11 +92,16 @@ static bob_status uq_task(void *ctx, long k, double *values, char *msg, size_t s
     bob_run_options o = bob_run_opts_run(&point);
     bob_run r;
     st = bob_simulate(m, &o, &r, &err);
+    bob_stroke stroke = {0};
+    if (st == BOB_OK) stroke = bob_run_stroke(m, &r);
     bob_model_free(m);
     if (st != BOB_OK) {
         snprintf(msg, size, "%s", err.msg);
         return st;
     }
+    values[U_STROKE] = stroke.known;
+    values[U_ABOVE] = stroke.above * 1e3;
+    values[U_BELOW] = stroke.below * 1e3;
     values[O_POWER] = r.metrics.damper_power;
     values[O_MEAN] = r.metrics.mean * 1e3;
     values[O_AMPLITUDE] = r.metrics.amplitude * 1e3;
@@ -123,7 +131,7 @@ static int plot_histograms(const char *png, const bob_ens_result *r, const char 
         long cnt = 0;
         for (long k = 0; k < r->ntasks; k++)
             if (r->status[k] == BOB_OK) {
-                double v = r->values[(size_t)k * O_COUNT + o];
+                double v = r->values[(size_t)k * U_COUNT + o];
                 lo = fmin(lo, v);
                 hi = fmax(hi, v);
                 cnt++;
@@ -134,7 +142,7 @@ static int plot_histograms(const char *png, const bob_ens_result *r, const char 
         long h[40] = {0};
         for (long k = 0; k < r->ntasks; k++)
             if (r->status[k] == BOB_OK) {
-                int b = (int)((r->values[(size_t)k * O_COUNT + o] - lo) / w);
+                int b = (int)((r->values[(size_t)k * U_COUNT + o] - lo) / w);
                 h[b < 0 ? 0 : b >= bins ? bins - 1 : b]++;
             }
         fprintf(gp, "set xlabel ");
@@ -305,7 +313,7 @@ int bob_cmd_uq(int argc, char **argv)
     char *sig = bob_ens_cli_signature("uq", argc, argv, c->model);
     bob_ens_options eo = {0};
     eo.ntasks = samples;
-    eo.nvalues = O_COUNT;
+    eo.nvalues = U_COUNT;
     eo.checkpoint = checkpoint;
     eo.resume = resume;
     eo.signature = sig;
@@ -345,7 +353,7 @@ int bob_cmd_uq(int argc, char **argv)
             long n = 0;
             double s = 0, s2 = 0;
             for (long k = 0; k < samples; k++)
-                if (use[k]) col[n++] = r.values[(size_t)k * O_COUNT + o];
+                if (use[k]) col[n++] = r.values[(size_t)k * U_COUNT + o];
             for (long k = 0; k < n; k++)
                 s += col[k];
             double mean = s / n;
@@ -365,12 +373,32 @@ int bob_cmd_uq(int argc, char **argv)
             printf("%-16s", out_names[o]);
             for (int i = 0; i < q.n; i++)
                 printf(" %14.4f",
-                       bob_ens_correlation(samples, &r.values[o], O_COUNT, &q.x[i], q.n, use));
+                       bob_ens_correlation(samples, &r.values[o], U_COUNT, &q.x[i], q.n, use));
             printf("\n");
         }
     }
     free(use);
     free(col);
+    /* the runs whose shock left its stroke: counted, and the farthest beyond each end */
+    long outside = 0;
+    double worst_above = 0, worst_below = 0;
+    for (long k = 0; k < samples; k++) {
+        const double *sv = &r.values[(size_t)k * U_COUNT];
+        if (r.status[k] != BOB_OK || sv[U_STROKE] == 0) continue;
+        if (sv[U_ABOVE] > 0 || sv[U_BELOW] > 0) outside++;
+        worst_above = fmax(worst_above, sv[U_ABOVE]);
+        worst_below = fmax(worst_below, sv[U_BELOW]);
+    }
+    if (outside) {
+        printf("# %ld run(s) left the shock's stroke: up to %.2f mm beyond full extension, "
+               "%.2f mm beyond full compression\n",
+               outside, worst_above, worst_below);
+        fprintf(stderr,
+                "bobsim: warning: %ld of %ld run(s) left the shock's stroke (up to %.2f mm "
+                "beyond full extension, %.2f mm beyond full compression; --csv column "
+                "in_stroke 'no'); their numbers hold only with the bumpers' model\n",
+                outside, r.done - r.failed, worst_above, worst_below);
+    }
     st = 0;
     if (csv) {
         char tmp[1024];
@@ -383,7 +411,7 @@ int bob_cmd_uq(int argc, char **argv)
             fprintf(f, ",status");
             for (int o = 0; o < O_COUNT; o++)
                 fprintf(f, ",%s", out_names[o]);
-            fprintf(f, ",message\n");
+            fprintf(f, ",in_stroke,beyond_extension_mm,beyond_compression_mm,message\n");
             for (long k = 0; k < samples; k++) {
                 if (r.status[k] < 0) continue;
                 fprintf(f, "%ld", k);
@@ -391,12 +419,21 @@ int bob_cmd_uq(int argc, char **argv)
                     fprintf(f, ",%.9g", q.x[(size_t)k * q.n + i]);
                 fprintf(f, ",%d", r.status[k]);
                 for (int o = 0; o < O_COUNT; o++) {
-                    double v = r.values[(size_t)k * O_COUNT + o];
+                    double v = r.values[(size_t)k * U_COUNT + o];
                     if (isfinite(v))
                         fprintf(f, ",%.9g", v);
                     else
                         fputc(',', f);
                 }
+                const double *sv = &r.values[(size_t)k * U_COUNT];
+                if (r.status[k] != BOB_OK)
+                    fprintf(f, ",,,");
+                else
+                    fprintf(f, ",%s,%.6f,%.6f",
+                            sv[U_STROKE] == 0                    ? "unknown"
+                            : sv[U_ABOVE] > 0 || sv[U_BELOW] > 0 ? "no"
+                                                                 : "yes",
+                            sv[U_ABOVE], sv[U_BELOW]);
                 fputc(',', f);
                 bob_ens_cli_quoted(f, r.msg[k]);
                 fputc('\n', f);

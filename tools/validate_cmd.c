@@ -176,6 +176,22 @@ static double pick(const bob_run *r, quantity q)
     return NAN;
 }
 
+/* The shock's stroke over the runs of the case being run: how many left it, and the
+ * farthest beyond each end (m). */
+static struct {
+    int outside;
+    double above, below;
+} case_stroke;
+
+static void note_stroke(const bob_model *m, const bob_run *r)
+{
+    bob_stroke sk = bob_run_stroke(m, r);
+    if (!sk.known || (sk.above <= 0 && sk.below <= 0)) return;
+    case_stroke.outside++;
+    case_stroke.above = fmax(case_stroke.above, sk.above);
+    case_stroke.below = fmax(case_stroke.below, sk.below);
+}
+
 /* The periodic steady state of the model at path with the legs held (1) or moving (0) and
  * the operating conditions (NAN: the file's), on the natural solver at dt. */
 static int steady(const char *path, int hold, double dt, double cadence, double torque,
@@ -193,7 +209,10 @@ static int steady(const char *path, int hold, double dt, double cadence, double 
     bob_run r;
     if (st == BOB_OK) {
         st = bob_simulate(m, &o, &r, err);
-        if (st == BOB_OK) *out = r.metrics;
+        if (st == BOB_OK) {
+            *out = r.metrics;
+            note_stroke(m, &r);
+        }
         bob_run_free(&r);
     }
     bob_model_free(m);
@@ -271,7 +290,10 @@ static int run_case(const vcase *c, double *observed, bob_error *err)
     }
     bob_run r;
     st = bob_simulate(m, &o, &r, err);
-    if (st == BOB_OK) *observed = pick(&r, c->q);
+    if (st == BOB_OK) {
+        *observed = pick(&r, c->q);
+        note_stroke(m, &r);
+    }
     bob_run_free(&r);
     bob_model_free(m);
     return st;
@@ -342,6 +364,7 @@ int bob_cmd_validate(int argc, char **argv)
         const vcase *c = &cases[selected[i]];
         double observed = NAN;
         bob_error err = {0};
+        memset(&case_stroke, 0, sizeof case_stroke);
         int st = run_case(c, &observed, &err);
         int met = c->t == T_BELOW     ? observed < c->expected
                   : c->t == T_ABOVE   ? observed > c->expected
@@ -366,6 +389,16 @@ int bob_cmd_validate(int argc, char **argv)
                kind_name[c->k], c->source);
         if (dev) printf("    known deviation: %s\n", c->reason);
         if (st != BOB_OK) printf("    error: %s\n", err.msg);
+        if (case_stroke.outside) {
+            printf("    stroke: %d run(s) of this case left the shock's stroke, up to %.2f mm "
+                   "beyond full extension and %.2f mm beyond full compression (the bumpers "
+                   "held it)\n",
+                   case_stroke.outside, case_stroke.above * 1e3, case_stroke.below * 1e3);
+            fprintf(stderr,
+                    "bobsim: warning: validate %s: %d run(s) left the shock's stroke, up to "
+                    "%.2f mm beyond full extension, %.2f mm beyond full compression\n",
+                    c->name, case_stroke.outside, case_stroke.above * 1e3, case_stroke.below * 1e3);
+        }
     }
     printf("%d passed, %d failed (%d known deviations, documented)\n", passed, failed, known);
     return failed ? 1 : 0;

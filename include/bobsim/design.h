@@ -39,18 +39,22 @@
 extern "C" {
 #endif
 
+/* m: the unit of the constraints shock_at_sag and shock_in_motion (the distance beyond
+ * the stroke divided by it, <= 0 inside) */
+#define BOB_DESIGN_STROKE_SCALE 0.01
+
 /* The extra quantities the bike problem reports, in this order. */
 enum {
-    BOB_X_MEAN = 0,  /* mean of d over the last revolution (m) */
-    BOB_X_AMPLITUDE, /* (m) */
-    BOB_X_PHASE,     /* phase lag (deg) */
-    BOB_X_MASS,      /* suspension-link mass (kg) */
-    BOB_X_WHEELBASE, /* at sag (m) */
-    BOB_X_BB_HEIGHT, /* at sag (m) */
-    BOB_X_S_EQ,      /* static shock length (m) */
-    BOB_X_LEVERAGE,  /* leverage ratio at sag (-) */
-    BOB_X_S_MIN,     /* shortest shock length during the run (m) */
-    BOB_X_S_MAX,     /* longest (m) */
+    BOB_X_MEAN = 0,   /* mean of d over the last revolution (m) */
+    BOB_X_AMPLITUDE,  /* (m) */
+    BOB_X_PHASE,      /* phase lag (deg) */
+    BOB_X_MASS,       /* suspension-link mass (kg) */
+    BOB_X_WHEELBASE,  /* at sag (m) */
+    BOB_X_BB_HEIGHT,  /* at sag (m) */
+    BOB_X_S_EQ,       /* static shock length (m) */
+    BOB_X_LEVERAGE,   /* leverage ratio at sag (-) */
+    BOB_X_S_MIN,      /* shortest shock length during the run (m) */
+    BOB_X_S_MAX,      /* longest (m) */
     BOB_X_ANTI_SQUAT, /* anti-squat at the static shock length (%, bike.h) */
     BOB_X_COUNT
 };

@@ -12,8 +12,9 @@
  *    default step (docs/engines.md): power 1 %, amplitude 0.6 %, mean 0.01 mm, phase
  *    0.2 deg. (The required bounds are 2 %, 2 %, 0.2 mm and 3 deg.) A soft equality
  *    wrongly stiffened or loosened, a lagging driver or a wrong gear sign moves these.
- *    The power error is second order in the step (or better): its ratio at twice the
- *    step lies in [3, 8].
+ *    The power error's ratio at twice the step is the measured one within 10 %: 4.09
+ *    with fixed legs (second order), 5.83 with moving legs (a second-order error and a
+ *    first-order part of the other sign, measured and explained at the check).
  *  - The four-bar bike runs over 4 revolutions and reports its loop-closure drift (largest
  *    gap of the connect equalities and rolling, m) and the angle equalities' residual.
  *  - An exported MJCF (bob_mujoco_mjcf written to a file) loads back with mj_loadXML and
@@ -141,19 +142,34 @@ static void bike(int hold)
           legs, a->phase_lag_deg, b->phase_lag_deg);
     CHECK(mj.max_violation < 1e-4, "%s legs: largest constraint gap %.3g m", legs,
           mj.max_violation);
-    /* the order: the damper power's error at twice the step over that at the step lies in
-     * [3, 8] (second order, the softness 2 h shrinking with the step, and no worse; on the
-     * identified bike measured 4.09 fixed and 5.83 moving, where the moving-leg error at
-     * 0.5 ms is only 1e-3 and a higher-order part shows: the ratios on successive halvings
-     * from 4 ms are 3.9, 4.8, 5.9, `bobsim compare models/single_pivot.yaml --legs moving
-     * --backends natural,mujoco`); without the velocity extrapolation the dampers'
-     * first-order error makes it -3.5 */
+    /* the order: the damper power's error at twice the step over that at the step.
+     * Measured against the natural solver at 0.0625 ms (`bobsim compare
+     * models/single_pivot.yaml --legs fixed|moving --backends natural,mujoco --dt H`, H
+     * from 4 ms halving to 0.03125 ms, relative errors of the damper power):
+     *  - fixed legs: -1.29e-1, -3.86e-2, -9.44e-3, -2.31e-3, -5.70e-4, -1.41e-4,
+     *    -3.5e-5: ratios 3.35, 4.09, 4.08, 4.05, 4.04, 4.05, second order (the softness
+     *    2 h shrinking with the step);
+     *  - moving legs: -1.045e-1, -2.71e-2, -5.69e-3, -9.77e-4, -3.7e-5, +9.2e-5, +7.3e-5,
+     *    +4.3e-5 (4 ms .. 0.03125 ms): the error changes sign near 0.2 ms. It is
+     *    A h^2 + E h with A = -7.0e-3 per ms^2 and a first-order part E = +1.6e-3 per
+     *    ms (fitted at 0.0625 and 0.125 ms, it gives the 0.03125, 0.5, 1 and 4 ms errors
+     *    to 1e-7, 3e-5, 3e-4 and 1e-3), so the ratio at the test's steps (h = 0.5 ms) is
+     *    (A + E) / (A / 4 + E / 2) = 5.7 (5.83 measured, with the higher orders), not 4. The same
+     * first-order part is on the bike identified before (13.66 W; E = -8e-4 per ms, the other sign,
+     * which made its ratio 3.8): it is older than the re-identification, and only with moving legs
+     *    (the legs' loops); its source in the backend is not found yet.
+     * Each window is the measured ratio +- 10 %: the fixed legs' [3.7, 4.5] (4.09), the
+     * moving legs' [5.25, 6.4] (5.83). A first-order error in the dampers (no velocity
+     * extrapolation) makes it -3.5; a first-order part in the moving legs twice today's
+     * makes it 25, none makes it 4. */
     double ratio = (coarse.metrics.damper_power / b->damper_power - 1) /
                    (a->damper_power / b->damper_power - 1);
     printf("single pivot, %s legs: MuJoCo's power error ratio on doubling the step %.2f\n", legs,
            ratio);
-    CHECK(ratio > 3 && ratio < 8, "%s legs: MuJoCo's power error ratio %.2f on doubling the step",
-          legs, ratio);
+    double lo = hold ? 3.7 : 5.25, hi = hold ? 4.5 : 6.4;
+    CHECK(ratio > lo && ratio < hi,
+          "%s legs: MuJoCo's power error ratio %.2f on doubling the step (measured %s)", legs,
+          ratio, hold ? "4.09" : "5.83");
     bob_run_free(&coarse);
     CHECK(mj.energy_error < 0.01 * mj.work_scale, "%s legs: energy balance error %.3g of %.3g J",
           legs, mj.energy_error, mj.work_scale);

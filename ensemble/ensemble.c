@@ -14,6 +14,10 @@
  * chunks are short against a run (load balance) and the counter is touched once every few
  * tasks (it costs a few microseconds on one node, a network round trip on a cluster).
  *
+ * Records are of one size for all tasks (nvalues); a task that gives a variable number of
+ * results (calibrate: the designs of its candidate set) uses a record large enough for
+ * the most it can give, the values it does not use NAN.
+ *
  * Checkpoint lines: "index,status,v1,...,vn,\"reason\"", the numbers as %.17g (they read
  * back to the same bits), one write(2) each; a line without its newline (a machine that
  * died mid-write) is ignored on resume, anything else malformed is an error naming the
@@ -157,22 +161,31 @@ static record_view record_at(unsigned char *base, size_t k, int nvalues)
 }
 
 /* The checkpoint line of one result, written with one write(2). */
+static size_t line_capacity(int nv)
+{
+    return (size_t)nv * 26 + 2 * BOB_ENS_MSG + 128;
+}
+
 static int checkpoint_append(int fd, long index, int status, const double *v, int nv,
                              const char *msg)
 {
-    char line[BOB_ENS_MAX_VALUES * 26 + 2 * BOB_ENS_MSG + 64];
-    size_t len = (size_t)snprintf(line, sizeof line, "%ld,%d", index, status);
+    /* a record of up to BOB_ENS_MAX_VALUES values: its line is malloc'ed (a few MB at most) */
+    size_t cap = line_capacity(nv);
+    char *line = malloc(cap);
+    if (!line) return -1;
+    size_t len = (size_t)snprintf(line, cap, "%ld,%d", index, status);
     for (int j = 0; j < nv; j++)
-        len += (size_t)snprintf(line + len, sizeof line - len, ",%.17g", v[j]);
+        len += (size_t)snprintf(line + len, cap - len, ",%.17g", v[j]);
     line[len++] = ',';
     line[len++] = '"';
-    for (const char *c = msg; *c && len + 4 < sizeof line; c++) {
+    for (const char *c = msg; *c && len + 4 < cap; c++) {
         if (*c == '"') line[len++] = '"';
         line[len++] = (*c == '\n' || *c == '\r') ? ' ' : *c;
     }
     line[len++] = '"';
     line[len++] = '\n';
     ssize_t w = write(fd, line, len);
+    free(line);
     return w == (ssize_t)len ? 0 : -1;
 }
 
@@ -198,9 +211,12 @@ static int checkpoint_read(const char *path, const char *header, const bob_ens_o
                  strerror(errno));
         return -1;
     }
-    size_t cap = BOB_ENS_MAX_VALUES * 26 + 2 * BOB_ENS_MSG + 128;
+    size_t cap = line_capacity(o->nvalues);
     char *line = malloc(cap);
-    if (!line) {
+    double *v = malloc(sizeof *v * ((size_t)o->nvalues + 1));
+    if (!line || !v) {
+        free(line);
+        free(v);
         fclose(f);
         snprintf(err->msg, sizeof err->msg, "%s: out of memory", path);
         return -1;
@@ -250,7 +266,6 @@ static int checkpoint_read(const char *path, const char *header, const bob_ens_o
         }
         p++;
         long k = (long)idx;
-        double v[BOB_ENS_MAX_VALUES];
         int bad = 0;
         for (int j = 0; j < o->nvalues && !bad; j++) {
             if (field_number(&p, &v[j]) || *p != ',')
@@ -292,6 +307,7 @@ static int checkpoint_read(const char *path, const char *header, const bob_ens_o
         }
     }
     free(line);
+    free(v);
     fclose(f);
     /* the cut line goes, so that the next append starts a line of its own */
     if (rc == 0 && cut && truncate(path, whole) != 0) {
@@ -459,7 +475,7 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
         chunk = chunk < 1 ? 1 : chunk > 16 ? 16 : chunk;
     }
     /* this rank's results, grown as it goes */
-    size_t rsz = record_size(nv), cap = 64, mine = 0;
+    size_t rsz = record_size(nv), cap = ntodo < 64 ? (size_t)ntodo + 1 : 64, mine = 0;
     unsigned char *local = malloc(rsz * cap);
     if (!local) st = BOB_ERR_INTERNAL;
 #ifdef BOB_HAVE_MPI
@@ -495,6 +511,7 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
         if (first >= ntodo) break;
         long last = first + chunk < ntodo ? first + chunk : ntodo;
         for (long t = first; t < last; t++) {
+            if (t > first && o->stop && *o->stop) break; /* the rest of the chunk: not run */
             if (mine == cap) {
                 unsigned char *bigger = realloc(local, rsz * cap * 2);
                 if (!bigger) {
@@ -515,6 +532,10 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
             int s = fn(ctx, todo[t], v.values, v.msg, BOB_ENS_MSG);
             cpu += cpu_seconds() - cs;
             busy += now_seconds() - ts;
+            if (s == BOB_ENS_CUT) { /* stopped inside: no result, run again on resume */
+                stopped = 1;
+                continue;
+            }
             *v.status = s < 0 ? BOB_ERR_INTERNAL : s;
             v.msg[BOB_ENS_MSG - 1] = 0;
             if (s != BOB_OK && !v.msg[0])

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The ensemble commands on the command line (sweep, explore, uq, optimize --multistart):
+# The ensemble commands on the command line (sweep, explore, uq, optimize --multistart,
+# tools/calibrate):
 #  - mpirun -np 2 --oversubscribe gives the serial run's CSV and standard output byte for
 #    byte (the results are gathered in task order whoever ran them);
 #  - a run killed with SIGKILL and resumed with --resume ends with the uninterrupted run's
@@ -110,6 +111,58 @@ printf '# bobsim checkpoint 1 0000000000000000 48 30\n' >"$out/r3.csv.part"
 "$bobsim" "${explore_args[@]}" --csv "$out/r3.csv" --resume >/dev/null 2>"$out/r3.err"; st=$?
 [ $st -eq 2 ] && grep -q "r3.csv.part:1: the checkpoint is of another run" "$out/r3.err" && ok ||
   bad "another run's checkpoint: status $st, $(cat "$out/r3.err")"
+
+# ---- calibrate on the driver: two combinations x 3 starts, one task each ----------------
+# np 2 gives the serial output byte for byte (stdout, the optima's CSV, the candidate set);
+# a run killed after its first start and resumed ends with the same files, running only
+# the starts its checkpoint lacks; SIGTERM cuts the start in progress short, which stays
+# out of the checkpoint (a resumed run runs it again, and ends with the same files)
+calibrate=$(dirname "$bobsim")/calibrate
+cal_args=(models/single_pivot.yaml --gear both --starts 3 --max-evals 10)
+"$calibrate" "${cal_args[@]}" --csv "$out/c1.csv" --set "$out/cs1.csv" >"$out/c1.out" 2>"$out/c1.err"; st=$?
+[ $st -eq 0 ] && [ "$(grep -c '^# calibrate .*gear relative, theta origin as the file' "$out/c1.out")" -eq 1 ] &&
+  [ "$(grep -c '^# calibrate .*gear absolute, theta origin as the file' "$out/c1.out")" -eq 1 ] &&
+  [ "$(head -1 "$out/c1.csv" | cut -d, -f1-3)" = "gear,theta_origin,shock_rate" ] &&
+  awk -F, 'NR > 1 { g[$1]++ } END { exit !(g["relative"] >= 1 && g["absolute"] >= 1) }' "$out/c1.csv" &&
+  grep -q "6 of 6 tasks done" "$out/c1.err" && [ ! -e "$out/c1.csv.part" ] && ok ||
+  bad "calibrate over two gear relations: status $st, $(tail -3 "$out/c1.err")"
+if [ $have_mpi = 1 ]; then
+  mpi_cal() { ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 \
+              "$mpiexec" -np 2 --oversubscribe "$calibrate" "$@"; }
+  mpi_cal "${cal_args[@]}" --csv "$out/c2.csv" --set "$out/cs2.csv" >"$out/c2.out" 2>"$out/c2.err" ||
+    bad "np 2 calibrate: $(tail -3 "$out/c2.err")"
+  cmp -s "$out/c1.out" "$out/c2.out" && cmp -s "$out/c1.csv" "$out/c2.csv" &&
+    cmp -s "$out/cs1.csv" "$out/cs2.csv" && ok || bad "np 2 calibrate differs from serial"
+  grep -q "on 2 ranks" "$out/c2.err" && ok || bad "np 2 calibrate did not run on 2 ranks: $(cat "$out/c2.err")"
+fi
+"$calibrate" "${cal_args[@]}" --csv "$out/c3.csv" --set "$out/cs3.csv" >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 300); do # until the first start is in the checkpoint (at most 30 s)
+  [ -f "$out/c3.csv.part" ] && [ "$(wc -l <"$out/c3.csv.part")" -ge 2 ] && break
+  sleep 0.1
+done
+kill -KILL $pid 2>/dev/null; wait $pid 2>/dev/null
+crows=$(($(wc -l <"$out/c3.csv.part") - 1))
+"$calibrate" "${cal_args[@]}" --csv "$out/c3.csv" --set "$out/cs3.csv" --resume >"$out/c3.out" 2>"$out/c3.err"; st=$?
+[ $st -eq 0 ] && [ "$crows" -ge 1 ] && [ "$crows" -lt 6 ] && cmp -s "$out/c1.out" "$out/c3.out" &&
+  cmp -s "$out/c1.csv" "$out/c3.csv" && cmp -s "$out/cs1.csv" "$out/cs3.csv" &&
+  grep -q "$crows tasks read from the checkpoint" "$out/c3.err" && ok ||
+  bad "calibrate killed after $crows starts and resumed: status $st, $(tail -2 "$out/c3.err")"
+"$calibrate" "${cal_args[@]}" --csv "$out/c4.csv" >"$out/c4.out" 2>"$out/c4.err" &
+pid=$!
+for _ in $(seq 1 300); do
+  [ -f "$out/c4.csv.part" ] && [ "$(wc -l <"$out/c4.csv.part")" -ge 2 ] && break
+  sleep 0.1
+done
+kill -TERM $pid; wait $pid; st=$?
+crows=$(($(wc -l <"$out/c4.csv.part") - 1))
+done_starts=$(grep -c "^calibrate: start .* done" "$out/c4.err")
+[ $st -eq 143 ] && [ "$crows" -eq "$done_starts" ] && [ "$crows" -lt 6 ] &&
+  grep -q "^# interrupted by signal 15" "$out/c4.out" && grep -q "goes on from there" "$out/c4.err" && ok ||
+  bad "calibrate after SIGTERM: status $st, $crows starts in the checkpoint, $done_starts done"
+"$calibrate" "${cal_args[@]}" --csv "$out/c4.csv" --resume >"$out/c4.out" 2>/dev/null &&
+  cmp -s "$out/c1.out" "$out/c4.out" && cmp -s "$out/c1.csv" "$out/c4.csv" && ok ||
+  bad "calibrate resumed after SIGTERM differs"
 
 # ---- bad input: status 2 and a message naming the option ---------------------------------
 expect2() { # expect2 PATTERN ARGS...: status 2, the message matching PATTERN, no output file

@@ -34,7 +34,7 @@ char *bob_ens_cli_signature(const char *command, int argc, char **argv, const ch
     }
     snprintf(s, cap, "%s", command);
     static const char *const outputs[] = {"--csv",    "--plot",        "--feasible",
-                                          "--pareto", "--pareto-plot", NULL};
+                                          "--pareto", "--pareto-plot", "--set", NULL};
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--resume") || !strcmp(argv[i], "--quiet")) continue;
         int output = 0;

@@ -6,7 +6,9 @@
 #      91 crank deg, damper power 10.3 W; the study's 4-revolution protocol at a 2 ms step)
 #      with the shock's rate and damping, the main pivot's height (0-0.22 m) and the shock's
 #      frame mount, the leverage ratio at sag kept in 2.0-3.5 and the sag length following
-#      the mount (the bike sits at sag in its drawn attitude);
+#      the mount (the bike sits at sag in its drawn attitude): one calibrate run for the
+#      four combinations, its starts the tasks of the ensemble driver, on 2 MPI ranks when
+#      built with MPI (IDENTIFY_NP=N: N ranks, 1: serial; the same fits either way);
 #   2. the best fit's checks against the study's conclusions, on the periodic steady state:
 #      the leg effect (moving against fixed legs: power, mean, amplitude), the cadence trend
 #      over 58-110 rpm (both leg models), the grade effect 0-12 %, the torque effect
@@ -113,21 +115,29 @@ esac
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 combos=("relative top" "relative horizontal" "absolute top" "absolute horizontal")
-fitone() {
-  $calibrate $sp --gear "$1" --theta-origin "$2" --vars $vars --leverage 2.0:3.5 \
-    --sag-follows-mount --starts $starts --max-evals $evals > "$tmp/$1-$2.txt" 2>/dev/null
-}
+# the four fits: one calibrate run over every combination (--gear both --theta-origin
+# both), its starts the tasks of the ensemble driver, on IDENTIFY_NP MPI ranks (default 2,
+# the machine's two cores) when calibrate is built with MPI and mpirun is there, else
+# serially: the output is the same byte for byte
+np=${IDENTIFY_NP:-2}
+launch=()
+if [ "$np" -gt 1 ] && command -v mpirun >/dev/null && $calibrate --help | grep -q "built with MPI: yes"; then
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  launch=(mpirun -np "$np" --oversubscribe)
+fi
 start=$(date +%s.%N)
-# two fits at a time (the machine's two cores)
-fitone relative top & fitone relative horizontal & wait
-fitone absolute top & fitone absolute horizontal & wait
+${launch[@]+"${launch[@]}"} $calibrate $sp --gear both --theta-origin both --vars $vars --leverage 2.0:3.5 \
+  --sag-follows-mount --starts $starts --max-evals $evals > "$tmp/fits.txt" 2>/dev/null
 wall=$(awk -v s="$start" -v e="$(date +%s.%N)" 'BEGIN { printf "%.0f", e - s }')
 cpu=$(awk -v hz="$(getconf CLK_TCK)" '{ printf "%.0f", ($16 + $17) / hz }' /proc/$$/stat)
-echo "# fits: $wall s wall, $cpu s CPU (the four calibrate runs, two at a time; $(nproc) cores)"
+echo "# fits: $wall s wall, $cpu s CPU (one calibrate run over the four combinations, ${launch[*]:-serial}; $(nproc) cores)"
 echo "# fitted designs (calibrate's best for each combination):"
 for c in "${combos[@]}"; do
   read -r g o <<<"$c"
-  params=$(awk 'NR == 3 { for (i = 1; i <= NF; i++) if ($i ~ /=/) printf "%s%s", (n++ ? " " : ""), $i }' "$tmp/$g-$o.txt")
+  # the combination's block: its header, the study's line, then the best optimum
+  params=$(awk -v want="gear $g, theta origin $o," '
+    /^# calibrate / { on = index($0, want) > 0; n = 0 }
+    on && !/^# / { for (i = 1; i <= NF; i++) if ($i ~ /=/) printf "%s%s", (k++ ? " " : ""), $i; exit }' "$tmp/fits.txt")
   echo "#   $g $o: $params"
   echo "$g $o|$params" >> "$tmp/params"
 done

@@ -32,7 +32,9 @@
 extern "C" {
 #endif
 
-#define BOB_ENS_MAX_VALUES 96
+/* values of one task's record (all tasks' records have one size: a task with a variable
+ * number of results takes a record for the most it can give, the rest NAN) */
+#define BOB_ENS_MAX_VALUES 131072
 #define BOB_ENS_MSG 160 /* bytes of a failed task's reason (longer ones are cut) */
 
 /* Starts MPI when launched by an MPI launcher (and bobsim has MPI); ranks other than 0
@@ -48,8 +50,12 @@ int bob_ens_size(void); /* 1 without MPI */
 int bob_ens_have_mpi(void);
 
 /* One task: evaluates task index into values[nvalues] (pre-set to NAN) and returns its
- * status; on failure writes the reason into msg (size bytes, pre-zeroed), on success it
- * may leave a note there. */
+ * status (or BOB_ENS_CUT); on failure writes the reason into msg (size bytes, pre-zeroed),
+ * on success it may leave a note there. */
+/* A task stopped inside by the stop flag (a long task that polls it) returns this: it
+ * has no result, is not written to the checkpoint, and a resumed run runs it again. */
+#define BOB_ENS_CUT (-2)
+
 typedef bob_status (*bob_ens_task_fn)(void *ctx, long index, double *values, char *msg,
                                       size_t size);
 
@@ -60,7 +66,8 @@ typedef struct bob_ens_options {
     const char *checkpoint;   /* NULL: none */
     int resume;               /* 1: keep and skip the tasks the checkpoint has */
     const char *signature;    /* identifies the run in the checkpoint */
-    const volatile int *stop; /* polled between tasks: non-zero stops taking new ones */
+    const volatile int *stop; /* polled between tasks: non-zero stops taking new ones (the
+                                 task running finishes, or returns BOB_ENS_CUT) */
     FILE *progress;           /* rank 0's progress lines, NULL: none */
     const char *label;        /* for the progress lines, e.g. "explore" */
 } bob_ens_options;

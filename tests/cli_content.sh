@@ -126,6 +126,18 @@ calibrate=$(dirname "$bobsim")/calibrate
 "$calibrate" models/single_pivot.yaml --starts 2 --max-evals 10 > "$out/cal.txt" 2> "$out/cal.err"
 grep -qE "; 2 starts, [0-9]+ evaluations" "$out/cal.txt" && ok || bad "calibrate header: $(head -1 "$out/cal.txt")"
 tr '\r' '\n' < "$out/cal.err" | grep -q "start 3/" && bad "calibrate ran a third start" || ok
+# calibrate past the stroke: with the pivot 0.14 m up the bike tops out whatever the
+# damping; the optimum's line says by how much, a warning names it, the CSV has the mm
+# beyond full extension, and the evaluations that left the stroke are counted; the
+# shipped bike's optimum stays inside ("stroke ok", no count)
+sed 's/^  pivot_height: {value: [0-9.e-]*,/  pivot_height: {value: 0.14,/' models/single_pivot.yaml > "$out/sp14.yaml"
+"$calibrate" "$out/sp14.yaml" --vars shock_damping --starts 1 --max-evals 10 --csv "$out/c14.csv" \
+  > "$out/c14.txt" 2> "$out/c14.err"
+grep -q "| stroke top+[0-9.]*$" "$out/c14.txt" && grep -q "^# [0-9]* of [0-9]* evaluations left the shock's stroke" "$out/c14.txt" &&
+  grep -q "optimum 1 leaves the shock's stroke in the protocol run: [0-9.]* mm beyond full extension" "$out/c14.err" &&
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "beyond_extension_mm") c = i } NR == 2 { exit !(c && $c > 1) }' "$out/c14.csv" &&
+  grep -q "| stroke ok$" "$out/cal.txt" && ! grep -q "evaluations left the shock's stroke" "$out/cal.txt" && ok ||
+  bad "calibrate's stroke marks: $(grep stroke "$out/c14.txt" "$out/c14.err" | head -3)"
 
 # every row says what it is: the steady run's two wall times are named apart and
 # explained; sweep's phase lag names its degrees; optimize's count needs no "cache hits"

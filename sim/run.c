@@ -531,6 +531,20 @@ static bob_status steady_other_backend(bob_model *m, const bob_run_options *opt,
     return st;
 }
 
+/* The spectral radius of B + I (n x n, column-major): the largest modulus of the period
+ * map's multipliers when B approximates d(P(x) - x)/dx; 0 if LAPACK fails. */
+static double monodromy_radius(const double *B, int n)
+{
+    double mono[256], wr[16], wi[16], rho = 0;
+    for (int a = 0; a < n * n; a++)
+        mono[a] = B[a] + (a % (n + 1) == 0 ? 1.0 : 0.0);
+    if (LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'N', n, mono, n, wr, wi, NULL, 1, NULL, 1) != 0)
+        return 0;
+    for (int k = 0; k < n; k++)
+        rho = fmax(rho, hypot(wr[k], wi[k]));
+    return rho;
+}
+
 static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_run *out,
                                   bob_error *err)
 {
@@ -582,44 +596,105 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
     long total_steps = 0;
     bob_solver_stats sum = {0};
     int it;
-    for (it = 0; st == BOB_OK && it < opt->steady_max_periods; it++) {
-        bob_initial_free(&out->initial);
-        if (it == 0) {
-            st = bob_initial_copy(&eq, &out->initial);
-        } else {
-            /* a Newton step that leaves the assembled linkage (a bumper's stiffness, which
-             * the linear monodromy does not know, can ask for one) is halved back towards
-             * the last state, up to 10 times */
-            st = bob_reduced_state(r, x, x + f, 0.0, &out->initial, err);
-            for (int half = 0; st != BOB_OK && st != BOB_ERR_INTERNAL && half < 10; half++) {
-                for (int k = 0; k < n; k++)
-                    x[k] = xprev[k] + 0.5 * (x[k] - xprev[k]);
-                err->msg[0] = 0;
-                /* the failed position problem left its iterate behind: start afresh from
-                 * the equilibrium's configuration */
-                bob_reduced_free(r);
-                r = NULL;
-                if ((st = bob_reduced_new(m, &eq, BOB_LOADS_ALL, &r, err)) != BOB_OK) break;
-                st = bob_reduced_state(r, x, x + f, 0.0, &out->initial, err);
-            }
-            if (!r) break;
+    /* Two attempts. The first is Newton's method (full steps, Broyden updates of the
+     * first period's monodromy), which converges in a few periods on a damped bike. When
+     * it fails (a period from an iterate fails even halved back 10 times, or no
+     * convergence in steady_max_periods), the second integrates on from the end of the
+     * first period, period after period, as the bike does from its equilibrium (a plain
+     * fixed-point iteration of the period map), for the periods left of 2
+     * steady_max_periods: slow (the transient's decay per period) but sure to find an
+     * attracting orbit, the one the bike settles to. Far from the orbit (a lightly damped
+     * shock whose transient reaches the bumpers, where the monodromy's linearization is
+     * poor) Newton's steps throw the state out of the stroke, and the periods from there
+     * fail or land farther off. The second attempt also follows a first that converged
+     * to an unstable orbit (below). */
+    int attempt = 0, switched = 0, it_end = 2 * opt->steady_max_periods, have_settle = 0;
+    double settle[16]; /* the state at the end of the first period */
+    for (it = 0; it < it_end; it++) {
+        if (st != BOB_OK || (it == opt->steady_max_periods && attempt == 0)) {
+            /* the first attempt failed: the second, on from the first period */
+            if (attempt == 1 || !have_settle || st == BOB_ERR_INTERNAL) break;
+            attempt = 1;
+            switched = it;
+            memcpy(x, settle, sizeof *x * (size_t)n);
+            err->msg[0] = 0;
+            st = BOB_OK;
+            bob_reduced_free(r);
+            r = NULL;
+            if ((st = bob_reduced_new(m, &eq, BOB_LOADS_ALL, &r, err)) != BOB_OK) break;
         }
-        if (st != BOB_OK) break;
-        shoot_watch *w = calloc(1, sizeof *w);
+        shoot_watch *w = NULL;
+        for (int tries = 0;; tries++) {
+            bob_initial_free(&out->initial);
+            if (it == 0) {
+                st = bob_initial_copy(&eq, &out->initial);
+            } else {
+                /* a Newton step that leaves the assembled linkage (a bumper's stiffness,
+                 * which the linear monodromy does not know, can ask for one) is halved
+                 * back towards the last state, up to 10 times */
+                st = bob_reduced_state(r, x, x + f, 0.0, &out->initial, err);
+                for (int half = 0; st != BOB_OK && st != BOB_ERR_INTERNAL && half < 10; half++) {
+                    for (int k = 0; k < n; k++)
+                        x[k] = xprev[k] + 0.5 * (x[k] - xprev[k]);
+                    err->msg[0] = 0;
+                    /* the failed position problem left its iterate behind: start afresh
+                     * from the equilibrium's configuration */
+                    bob_reduced_free(r);
+                    r = NULL;
+                    if ((st = bob_reduced_new(m, &eq, BOB_LOADS_ALL, &r, err)) != BOB_OK) break;
+                    st = bob_reduced_state(r, x, x + f, 0.0, &out->initial, err);
+                }
+                if (!r) break;
+            }
+            if (st != BOB_OK) break;
+            w = calloc(1, sizeof *w);
+            if (!w) {
+                st = BOB_ERR_INTERNAL;
+                break;
+            }
+            w->r = r;
+            w->tan = tan;
+            w->f = f;
+            for (int k = 0; k < n; k++) {
+                w->lo[k] = INFINITY;
+                w->hi[k] = -INFINITY;
+            }
+            /* the first period also samples the tangent for the first Jacobian */
+            if (it == 0) w->stride = (int)((steps + SHOOT_TANGENTS - 1) / SHOOT_TANGENTS);
+            st = integrate(m, be, steps, watch_state, w, opt->keep_states, out, err);
+            if (st == BOB_OK || it == 0 || attempt == 1 || st == BOB_ERR_INTERNAL || tries == 10)
+                break;
+            /* the period from a Newton iterate failed (the linear monodromy does not know
+             * the bumpers, and a full step can throw the state deep into an end stop,
+             * where the stiff spring makes the first steps fail): a damped Newton step,
+             * halved back towards the last state that ran, up to 10 times */
+            free(w);
+            w = NULL;
+            for (int k = 0; k < n; k++)
+                x[k] = xprev[k] + 0.5 * (x[k] - xprev[k]);
+            err->msg[0] = 0;
+            bob_reduced_free(r);
+            r = NULL;
+            if ((st = bob_reduced_new(m, &eq, BOB_LOADS_ALL, &r, err)) != BOB_OK) break;
+        }
         if (!w) {
-            st = BOB_ERR_INTERNAL;
+            if (st == BOB_OK) st = BOB_ERR_INTERNAL;
+            if (st != BOB_ERR_INTERNAL && it > 0 && attempt == 0 && have_settle)
+                continue; /* to the second attempt */
             break;
         }
-        w->r = r;
-        w->tan = tan;
-        w->f = f;
-        for (int k = 0; k < n; k++) {
-            w->lo[k] = INFINITY;
-            w->hi[k] = -INFINITY;
+        if (st != BOB_OK && it > 0 && st != BOB_ERR_INTERNAL) {
+            free(w);
+            if (attempt == 0 && have_settle) continue; /* to the second attempt */
+            bob_error_set(err, m, NULL,
+                          "no periodic steady state found: the shooting's period %d failed "
+                          "from its Newton iterate, halved back 10 times towards the last "
+                          "period that ran: the motion may not settle, e.g. a shock with little "
+                          "damping driven into "
+                          "its bumpers; the run without --steady shows the transient",
+                          it + 1);
+            break;
         }
-        /* the first period also samples the tangent for the first Jacobian */
-        if (it == 0) w->stride = (int)((steps + SHOOT_TANGENTS - 1) / SHOOT_TANGENTS);
-        st = integrate(m, be, steps, watch_state, w, opt->keep_states, out, err);
         if (st == BOB_OK && it == 0) {
             st = w->st;
             if (st == BOB_OK) { /* the tangent at the period's end, then the monodromy */
@@ -655,7 +730,24 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
             double size = fmax(hi[k] - lo[k], 1e-9 * fmax(1.0, fabs(x[k])));
             residual = fmax(residual, fabs(g[k]) / size);
         }
+        /* Newton converges to unstable orbits too (with the bumpers a lightly damped shock
+         * can have several periodic motions): one whose multipliers (the eigenvalues of
+         * the monodromy, here Broyden's B + I) leave the unit circle is not where the bike
+         * settles, and the second attempt integrates on to the orbit it does reach */
+        if (residual <= opt->steady_tol && attempt == 0 && it > 0 && have_settle &&
+            monodromy_radius(B, n) > 1.0) {
+            st = BOB_ERR_DIVERGED; /* to the second attempt, at the top of the loop */
+            continue;
+        }
         if (residual <= opt->steady_tol) break;
+        if (it == 0) {
+            memcpy(settle, px, sizeof *px * (size_t)n);
+            have_settle = 1;
+        }
+        if (attempt == 1) { /* the plain period step: on from where the period ended */
+            memcpy(x, px, sizeof *x * (size_t)n);
+            continue;
+        }
         if (it > 0) { /* Broyden: B += (dg - B dx) dx^T / dx^T dx */
             double dx[16], dg[16], dd = 0;
             for (int k = 0; k < n; k++) {
@@ -696,8 +788,10 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
     if (st == BOB_OK && !(residual <= opt->steady_tol)) {
         bob_error_set(err, m, NULL,
                       "no periodic steady state found in %d periods (residual %.3g, tolerance "
-                      "%.3g): the motion may not settle, or --steady-tol is too tight for the step",
-                      opt->steady_max_periods, residual, opt->steady_tol);
+                      "%.3g; Newton's steps, then %d periods integrated on from the first "
+                      "period): the motion may not settle, or --steady-tol is too tight for the "
+                      "step",
+                      it, residual, opt->steady_tol, it - switched);
         st = BOB_ERR_DIVERGED;
     }
     if (st != BOB_OK) return st;

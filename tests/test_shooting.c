@@ -137,6 +137,67 @@ static void bike_periods(void)
     bob_run_free(&r);
 }
 
+/* The bike with its shock's damping at its bound (100 N s/m, zeta about 0.02) and fixed
+ * legs at 42 N m, 2 ms: the transient reaches the bumpers, and there are two periodic
+ * motions, one small (1.69 W, inside the stroke) that is unstable (Newton converged to
+ * it; its multipliers leave the unit circle) and one in both bumpers that the bike
+ * settles to. The steady state must be the latter: the last of 70 plain revolutions from
+ * equilibrium (the transient decayed), to 0.2 % in power and 0.05 mm in mean. Until the
+ * shooting fell back to plain periods, at 5 ms its first Newton step threw the state
+ * into a bumper and the period failed at its first step, and at 2 ms it returned the
+ * unstable orbit. */
+static void bumpers_reached(void)
+{
+    bob_override ov = {"shock_damping", 100};
+    bob_model *m = test_load("models/single_pivot.yaml", 1, &ov, 1);
+    if (!m) {
+        CHECK(0, "single_pivot.yaml with shock_damping 100 loads");
+        return;
+    }
+    bob_error err = {0};
+    CHECK(bob_model_set_operating(m, NAN, 42, NAN, &err) == BOB_OK, "42 N m: %s", err.msg);
+    bob_run_options o = bob_default_run_options();
+    o.dt = 2e-3;
+    o.steady = 1;
+    bob_run st, plain;
+    bob_status a = bob_simulate(m, &o, &st, &err);
+    CHECK(a == BOB_OK, "the steady state with little damping: %s", err.msg);
+    o.steady = 0;
+    o.revolutions = 70;
+    bob_status b = bob_simulate(m, &o, &plain, &err);
+    CHECK(b == BOB_OK, "70 revolutions: %s", err.msg);
+    if (a == BOB_OK && b == BOB_OK) {
+        bob_stroke sk = bob_run_stroke(m, &st);
+        printf("little damping, 42 N m: steady %.4f W (%d periods, residual %.2g), mean %.3f "
+               "mm; 70th revolution %.4f W, mean %.3f mm; %.2f mm beyond full extension\n",
+               st.metrics.damper_power, st.steady_periods, st.steady_residual,
+               st.metrics.mean * 1e3, plain.metrics.damper_power, plain.metrics.mean * 1e3,
+               sk.above * 1e3);
+        CHECK(fabs(st.metrics.damper_power / plain.metrics.damper_power - 1) < 2e-3,
+              "steady %.5f W against the settled %.5f W", st.metrics.damper_power,
+              plain.metrics.damper_power);
+        CHECK(fabs(st.metrics.mean - plain.metrics.mean) < 5e-5, "steady mean %.6f against %.6f m",
+              st.metrics.mean, plain.metrics.mean);
+        CHECK(sk.above > 0, "the settled motion reaches the top-out bumper (%.3g m beyond)",
+              sk.above);
+    }
+    if (a == BOB_OK) bob_run_free(&st);
+    if (b == BOB_OK) bob_run_free(&plain);
+    /* where no orbit settles within the periods allowed (5 ms: the integration itself
+     * does not repeat to the tolerance), the answer is a clear no, BOB_ERR_DIVERGED
+     * (status 4), not a failed first step */
+    o.steady = 1;
+    o.dt = 5e-3;
+    o.steady_max_periods = 10;
+    bob_run c;
+    err.msg[0] = 0;
+    bob_status s5 = bob_simulate(m, &o, &c, &err);
+    CHECK(s5 == BOB_ERR_DIVERGED && strstr(err.msg, "no periodic steady state found"),
+          "5 ms, 10 periods: status %d, %s", s5, err.msg);
+    if (s5 == BOB_OK) bob_run_free(&c);
+    bob_model_free(m);
+}
+
 static void singular_fallback(void)
 {
     const double tol[2] = {1e-3, 1e-6};
@@ -339,6 +400,7 @@ int main(int argc, char **argv)
     }
     newton_on_a_linear_map();
     bike_periods();
+    bumpers_reached();
     singular_fallback();
     every_engine();
     sensitivities(argv[1]);

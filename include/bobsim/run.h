@@ -86,7 +86,14 @@ typedef struct bob_run {
  * accepted when |P(x) - x| is within steady_tol of the motion's size over the period
  * (for each component of z and z': its range over the period), and its period is
  * measured as the revolution. The first period starts from static equilibrium, so the
- * first iteration is the study's first revolution. */
+ * first iteration is the study's first revolution. A period that fails from a Newton
+ * iterate (a full step can throw the state into a bumper) is run again from the step
+ * halved back, up to 10 times. When Newton fails, or converges to an unstable orbit
+ * (multipliers, the eigenvalues of Broyden's approximation of the monodromy, outside the
+ * unit circle: with the bumpers a lightly damped shock can have several periodic
+ * motions), the shooting integrates on from the end of the first period, period after
+ * period, to the orbit the bike settles to, within 2 steady_max_periods periods in all;
+ * otherwise BOB_ERR_DIVERGED, "no periodic steady state found". */
 bob_status bob_simulate(bob_model *m, const bob_run_options *opt, bob_run *out, bob_error *err);
 
 /* The measured spring-damper's stroke over a run: the shortest and longest length it

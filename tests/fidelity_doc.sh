@@ -4,7 +4,9 @@
 # `tools/identify.sh --row GEAR ORIGIN PARAMS` (the fixed-leg row as the study measured
 # it, the residuals, the mode, the leverage and anti-squat at sag, the leg effect, the
 # cadence, grade and torque checks, the verdict), and every row of the cadence table by
-# `tools/identify.sh --cadence` for the four designs, to the digits quoted.
+# `tools/identify.sh --cadence` for the four designs, to the digits quoted; the four-bar's
+# alternatives (assembly branch, gear relation's body, densities) by
+# tools/fourbar_alternatives.sh.
 #   tests/fidelity_doc.sh BOBSIM
 set -u
 export BOBSIM=$1
@@ -38,5 +40,16 @@ while IFS= read -r line; do
   if [ "$want" = "$line" ]; then pass=$((pass + 1)); else
     fail=$((fail + 1)); echo "FAIL: cadence $rpm: the doc says '$line', the commands print '$want'"; fi
 done <<<"$cad"
+# the four-bar's alternatives (branch, gear relation's body, densities): every row of
+# the doc's table is what tools/fourbar_alternatives.sh prints, and it has all seven
+alt=$(bash tools/fourbar_alternatives.sh 2>/dev/null | grep -E '^\| [a-z_]+ \| ' | grep -v '^| four-bar variant')
+doc_alt=$(grep -E '^\| (reference|branch_[a-z]+|gear_[a-z_]+|density_[a-z]+) \| ' "$doc")
+[ "$(wc -l <<<"$doc_alt")" -eq 7 ] || { fail=$((fail + 1)); echo "FAIL: the four-bar alternatives table in $doc has not 7 rows"; }
+while IFS= read -r line; do
+  name=$(awk -F'|' '{ gsub(/ /, "", $2); print $2 }' <<<"$line")
+  want=$(grep -F "| $name |" <<<"$alt" || true)
+  if [ -n "$line" ] && [ "$want" = "$line" ]; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL: four-bar $name: the doc says"; echo "  $line"; echo "the script prints"; echo "  $want"; fi
+done <<<"$doc_alt"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

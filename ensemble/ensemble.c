@@ -371,7 +371,9 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
     if (!err) err = &ignored;
     if (!o || !fn || !out) {
         snprintf(err->msg, sizeof err->msg, "bob_ens_run: %s is NULL",
-                 !o ? "o" : !fn ? "fn" : "out");
+                 !o    ? "o"
+                 : !fn ? "fn"
+                       : "out");
         if (out) memset(out, 0, sizeof *out);
         return BOB_ERR_INPUT;
     }
@@ -511,7 +513,6 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
         if (first >= ntodo) break;
         long last = first + chunk < ntodo ? first + chunk : ntodo;
         for (long t = first; t < last; t++) {
-            if (t > first && o->stop && *o->stop) break; /* the rest of the chunk: not run */
             if (mine == cap) {
                 unsigned char *bigger = realloc(local, rsz * cap * 2);
                 if (!bigger) {
@@ -538,8 +539,7 @@ bob_status bob_ens_run(const bob_ens_options *o, bob_ens_task_fn fn, void *ctx, 
             }
             *v.status = s < 0 ? BOB_ERR_INTERNAL : s;
             v.msg[BOB_ENS_MSG - 1] = 0;
-            if (s != BOB_OK && !v.msg[0])
-                snprintf(v.msg, BOB_ENS_MSG, "failed with status %d", s);
+            if (s != BOB_OK && !v.msg[0]) snprintf(v.msg, BOB_ENS_MSG, "failed with status %d", s);
             mine++;
             if (fd >= 0 && checkpoint_append(fd, todo[t], *v.status, v.values, nv, v.msg) != 0)
                 write_bad = 1;

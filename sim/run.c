@@ -332,6 +332,10 @@ static void finish(const bob_model *m, bob_run *out)
 /* ---- the periodic steady state by shooting (see run.h) -------------------------------- */
 
 #define SHOOT_TANGENTS 24 /* tangents sampled along the first period, for the monodromy */
+/* an orbit is taken as unstable when its largest multiplier's modulus (Broyden's estimate)
+ * exceeds this: an undamped bike's lie on the unit circle (1.0008 and 1.0032 estimated at
+ * 10 and 20 N m), the unstable orbits met with the bumpers at 1.06 to 1.38 */
+#define SHOOT_UNSTABLE 1.02
 
 typedef struct shoot_watch {
     bob_reduced *r;   /* projects the states */
@@ -732,10 +736,11 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
         }
         /* Newton converges to unstable orbits too (with the bumpers a lightly damped shock
          * can have several periodic motions): one whose multipliers (the eigenvalues of
-         * the monodromy, here Broyden's B + I) leave the unit circle is not where the bike
+         * the monodromy, here Broyden's B + I) lie outside the unit circle (beyond
+         * SHOOT_UNSTABLE) is not where the bike
          * settles, and the second attempt integrates on to the orbit it does reach */
         if (residual <= opt->steady_tol && attempt == 0 && it > 0 && have_settle &&
-            monodromy_radius(B, n) > 1.0) {
+            monodromy_radius(B, n) > SHOOT_UNSTABLE) {
             st = BOB_ERR_DIVERGED; /* to the second attempt, at the top of the loop */
             continue;
         }

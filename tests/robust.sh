@@ -286,17 +286,19 @@ interrupt TERM 143 "interrupted by signal 15: no plot written" animate models/si
 [ -z "$(ls -A "$out/an")" ] && ok || bad "interrupted animate left $(ls -A "$out/an")"
 # --- 21. no NaN printed as a result; write failures are status 7 --------------------------------
 sed 's/damping: shock_damping/damping: 0/' models/single_pivot.yaml > "$out/undamped.yaml"
-# (at 10 N m: the undamped reference bike stays within its stroke; at 42 N m it reaches the
-# end stops and no motion settles: the shooting says so, status 4, instead of a solver
-# failure at the first step of a Newton iterate thrown into a bumper)
+# (at 10 N m: the undamped reference bike stays within its stroke; at 42 N m its transient
+# reaches the end stops: the shooting finds a periodic motion (the fast path's linearized
+# start) or says that none settles, status 4, never a solver failure at the first step of
+# a Newton iterate thrown into a bumper)
 res=$(timeout 20 "$bobsim" simulate "$out/undamped.yaml" --steady --torque 10 2>&1); st=$?
 [ "$st" -eq 0 ] && ! grep -qi "nan" <<<"$res" \
   && grep -q "damper power (W) .* n/a (relative to a steady value of 0)" <<<"$res" && ok \
   || bad "--steady with zero damping: status $st, $(grep -i nan <<<"$res")"
 res=$(timeout 60 "$bobsim" simulate "$out/undamped.yaml" --steady --torque 42 2>&1); st=$?
-[ "$st" -eq 4 ] && grep -q "no periodic steady state found in [0-9]* periods" <<<"$res" \
-  && ! grep -q "solver failed" <<<"$res" && ok \
-  || bad "--steady with zero damping at 42 N m: status $st, $(tail -1 <<<"$res")"
+{ { [ "$st" -eq 0 ] && grep -q "^# periodic steady state" <<<"$res" && ! grep -qi "nan" <<<"$res"; } ||
+  { [ "$st" -eq 4 ] && grep -q "no periodic steady state found" <<<"$res"; }; } &&
+  ! grep -q "solver failed" <<<"$res" && ok ||
+  bad "--steady with zero damping at 42 N m: status $st, $(tail -1 <<<"$res")"
 err=$( (trap '' XFSZ; ulimit -f 0; timeout 20 "$bobsim" modes models/single_pivot.yaml \
         --frf 40:130:5 --csv "$out/frf.csv" 2>&1 >/dev/null) ); st=$?
 [ "$st" -eq 7 ] && [ ! -e "$out/frf.csv" ] && ok || bad "modes --frf --csv write failure: $st, $err"

@@ -151,20 +151,24 @@ static void bike_periods(void)
 }
 
 /* The bike with its shock's damping at its bound (100 N s/m, zeta about 0.02) and fixed
- * legs at 42 N m, 2 ms: the transient reaches the bumpers, and there are two periodic
- * motions, one small (1.69 W, inside the stroke) that is unstable (Newton converged to
- * it; its multipliers leave the unit circle) and one in both bumpers that the bike
- * settles to. The steady state must be the latter: the last of 70 plain revolutions from
- * equilibrium (the transient decayed), to 0.2 % in power and 0.05 mm in mean. Until the
- * shooting fell back to plain periods, at 5 ms its first Newton step threw the state
- * into a bumper and the period failed at its first step, and at 2 ms it returned the
- * unstable orbit. */
+ * legs at 42 N m, 2 ms, on the reference path (whose first period starts from static
+ * equilibrium): the transient reaches the bumpers. There are two periodic motions: a
+ * small one (1.69 W, inside the stroke), which the fast path's linearized start reaches
+ * in 2 periods, and one in both bumpers (11.2 W), which the bike settles to from its
+ * equilibrium. From the equilibrium Newton's full steps converged to the small one with
+ * a Broyden estimate of the multipliers beyond 1.02 (1.06): the shooting then integrates
+ * on from the first period, so its answer must be the settled motion, the last of 70
+ * plain revolutions from equilibrium, to 0.2 % in power and 0.05 mm in mean. Before the
+ * damped retries, at 5 ms the first Newton step threw the state into a bumper and the
+ * period failed at its first step. */
 static void bumpers_reached(void)
 {
+    bob_natural_set_path(BOB_PATH_REFERENCE);
     bob_override ov = {"shock_damping", 100};
     bob_model *m = test_load("models/single_pivot.yaml", 1, &ov, 1);
     if (!m) {
         CHECK(0, "single_pivot.yaml with shock_damping 100 loads");
+        bob_natural_set_path(BOB_PATH_FAST);
         return;
     }
     bob_error err = {0};
@@ -209,6 +213,7 @@ static void bumpers_reached(void)
           "5 ms, 10 periods: status %d, %s", s5, err.msg);
     if (s5 == BOB_OK) bob_run_free(&c);
     bob_model_free(m);
+    bob_natural_set_path(BOB_PATH_FAST);
 }
 
 /* With the default options (steady state, default tolerance) the pivot bike's answer is

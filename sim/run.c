@@ -334,7 +334,7 @@ static void finish(const bob_model *m, bob_run *out)
 #define SHOOT_TANGENTS 24 /* tangents sampled along the first period, for the monodromy */
 /* an orbit is taken as unstable when its largest multiplier's modulus (Broyden's estimate)
  * exceeds this: an undamped bike's lie on the unit circle (1.0008 and 1.0032 estimated at
- * 10 and 20 N m), the unstable orbits met with the bumpers at 1.06 to 1.38 */
+ * 10 and 20 N m), the orbits met with the bumpers estimated at 1.06 to 1.38 */
 #define SHOOT_UNSTABLE 1.02
 
 typedef struct shoot_watch {

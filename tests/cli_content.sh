@@ -127,11 +127,11 @@ calibrate=$(dirname "$bobsim")/calibrate
 grep -qE "; 2 starts, [0-9]+ evaluations" "$out/cal.txt" && ok || bad "calibrate header: $(head -1 "$out/cal.txt")"
 tr '\r' '\n' < "$out/cal.err" | grep -q "start 3/" && bad "calibrate ran a third start" || ok
 # calibrate past the stroke: with the pivot 0.14 m up the bike tops out whatever the
-# damping; the optimum's line says by how much, a warning names it, the CSV has the mm
+# shock rate; the optimum's line says by how much, a warning names it, the CSV has the mm
 # beyond full extension, and the evaluations that left the stroke are counted; the
 # shipped bike's optimum stays inside ("stroke ok", no count)
 sed 's/^  pivot_height: {value: [0-9.e-]*,/  pivot_height: {value: 0.14,/' models/single_pivot.yaml > "$out/sp14.yaml"
-"$calibrate" "$out/sp14.yaml" --vars shock_damping --starts 1 --max-evals 10 --csv "$out/c14.csv" \
+"$calibrate" "$out/sp14.yaml" --vars shock_rate --starts 1 --max-evals 10 --csv "$out/c14.csv" \
   > "$out/c14.txt" 2> "$out/c14.err"
 grep -q "| stroke top+[0-9.]*$" "$out/c14.txt" && grep -q "^# [0-9]* of [0-9]* evaluations left the shock's stroke" "$out/c14.txt" &&
   grep -q "optimum 1 leaves the shock's stroke in the protocol run: [0-9.]* mm beyond full extension" "$out/c14.err" &&

@@ -832,12 +832,13 @@ static bob_status free_return(free_shoot *fs, const double *u, double *g, double
     return BOB_OK;
 }
 
-/* The free-running metrics of the period in out (samples 0 .. steps). */
-static void free_metrics(const bob_model *m, bob_run *out)
+/* The free-running metrics of the period in out: samples from .. steps (the whole run, or
+ * its last crank revolution). */
+static void free_metrics(const bob_model *m, bob_run *out, long from)
 {
     bob_free_metrics *fm = &out->free;
-    const bob_sample *s = out->samples;
-    long N = out->nsamples - 1;
+    const bob_sample *s = out->samples + from;
+    long N = out->nsamples - 1 - from;
     double T = s[N].t - s[0].t;
     memset(fm, 0, sizeof *fm);
     fm->known = 1;
@@ -1051,8 +1052,128 @@ static bob_status simulate_steady_free(bob_model *m, const bob_run_options *opt,
     if (st != BOB_OK) return st;
     out->stats.steps = total_steps;
     finish(m, out);
-    free_metrics(m, out);
+    free_metrics(m, out, 0);
     return BOB_OK;
+}
+
+/* The first sample of the run's last crank revolution: back from the last sample until the
+ * crank (its angle unwrapped from the samples' crank_angle) has turned once; -1 when it
+ * has not turned once. */
+static long last_revolution(const bob_run *r)
+{
+    const bob_sample *s = r->samples;
+    double turned = 0;
+    for (long i = r->nsamples - 1; i > 0; i--) {
+        turned += remainder(s[i].crank_angle - s[i - 1].crank_angle, 2 * M_PI);
+        if (fabs(turned) >= 2 * M_PI) return i - 1;
+    }
+    return -1;
+}
+
+bob_status bob_run_free_revolution(const bob_model *m, bob_run *r, bob_error *err)
+{
+    if (!m) return bob_null_arg(err, "bob_run_free_revolution", "m");
+    if (!r) return bob_null_arg(err, "bob_run_free_revolution", "r");
+    long from = r->samples && isfinite(r->samples[0].crank_angle) ? last_revolution(r) : -1;
+    if (from < 0) {
+        bob_error_set(err, m, NULL,
+                      "the free-running run did not turn the crank once (a longer --duration, "
+                      "or a torque that keeps it turning)");
+        return BOB_ERR_DIVERGED;
+    }
+    r->steps_per_rev = (int)(r->nsamples - 1 - from);
+    finish(m, r);
+    free_metrics(m, r, from);
+    /* the revolution's time from where the crank crossed the angle it ends at, within the
+     * step after sample `from` (linear in the unwrapped angle), not in whole steps */
+    const bob_sample *s = r->samples;
+    long last = r->nsamples - 1;
+    double turned = 0;
+    for (long i = last; i > from + 1; i--)
+        turned += remainder(s[i].crank_angle - s[i - 1].crank_angle, 2 * M_PI);
+    double step = remainder(s[from + 1].crank_angle - s[from].crank_angle, 2 * M_PI);
+    double need = copysign(2 * M_PI, turned + step) - turned; /* of the step from `from` */
+    if (step != 0 && need / step >= 0 && need / step <= 1) {
+        double tc = s[from + 1].t - (s[from + 1].t - s[from].t) * need / step;
+        r->free.period = s[last].t - tc;
+        r->free.cadence = 60.0 / r->free.period;
+    }
+    return BOB_OK;
+}
+
+/* Another engine's free-running steady state. ODE and MuJoCo have no shooting: their
+ * steady state is the long-time limit of a run. The natural solver's periodic orbit
+ * (shooting, its period T) is the start; the engine steps from it, uninterrupted, over
+ * FREE_SETTLE natural periods (a restart would add the engine's start-up step), doubled
+ * until the run's last crank revolution is periodic to the tolerance (the change of the
+ * shock's length and of the speed over it, relative to their ranges within it), and that
+ * revolution is measured. */
+#define FREE_SETTLE 4
+static bob_status steady_free_other_backend(bob_model *m, const bob_run_options *opt,
+                                            const bob_backend_ops *be, bob_run *out, bob_error *err)
+{
+    bob_run_options no = *opt;
+    no.backend = &bob_backend_natural;
+    no.dt = fmin(opt->dt, 1e-3); /* s: the natural orbit at the engine's step or finer */
+    no.keep_states = 0;
+    bob_run nat = {0};
+    double t0 = now_seconds();
+    bob_status st = simulate_steady_free(m, &no, &nat, err);
+    if (st != BOB_OK) return st;
+    bob_initial start, eq;
+    double s_eq = nat.s_eq, period = nat.free.period;
+    int periods = nat.steady_periods;
+    st = bob_initial_copy(&nat.initial, &start);
+    if (st == BOB_OK && (st = bob_initial_copy(&nat.equilibrium, &eq)) != BOB_OK)
+        bob_initial_free(&start);
+    bob_run_free(&nat);
+    if (st != BOB_OK) return st;
+    /* more periods while the last revolution is not periodic to the tolerance */
+    for (int settle = FREE_SETTLE; st == BOB_OK; settle *= 2) {
+        bob_run_free(out);
+        out->dt = opt->dt;
+        out->s_eq = s_eq;
+        long steps = lround(settle * period / opt->dt);
+        if ((st = bob_initial_copy(&start, &out->initial)) != BOB_OK) break;
+        if ((st = integrate(m, be, steps, NULL, NULL, opt->keep_states, out, err)) != BOB_OK) break;
+        if ((st = bob_run_free_revolution(m, out, err)) != BOB_OK) break;
+        /* how far the last revolution is from periodic: the change of the shock's length and
+         * of the speed over it (from the crossing, interpolated within its step, to the
+         * end), relative to their ranges within it */
+        long from = out->nsamples - 1 - out->steps_per_rev, last = out->nsamples - 1;
+        const bob_sample *sm = out->samples;
+        double a =
+            (out->free.period - (sm[last].t - sm[from + 1].t)) / (sm[from + 1].t - sm[from].t);
+        a = fmin(fmax(1.0 - a, 0.0), 1.0); /* the crossing's place between from and from + 1 */
+        double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY}, residual = 0;
+        for (long i = from; i <= last; i++) {
+            double v[2] = {sm[i].s, sm[i].speed};
+            for (int k = 0; k < 2; k++)
+                lo[k] = fmin(lo[k], v[k]), hi[k] = fmax(hi[k], v[k]);
+        }
+        double at[2] = {sm[from].s + a * (sm[from + 1].s - sm[from].s),
+                        sm[from].speed + a * (sm[from + 1].speed - sm[from].speed)};
+        double d[2] = {sm[last].s - at[0], sm[last].speed - at[1]};
+        for (int k = 0; k < 2; k++)
+            if (hi[k] > lo[k]) residual = fmax(residual, fabs(d[k]) / (hi[k] - lo[k]));
+        out->steady_residual = residual;
+        out->steady_periods = periods + settle;
+        if (residual <= opt->steady_tol) {
+            st = bob_initial_copy(&eq, &out->equilibrium);
+            break;
+        }
+        if (2 * settle > opt->steady_max_periods) {
+            bob_error_set(err, m, NULL,
+                          "no periodic steady state on %s in %d periods from the natural "
+                          "solver's orbit (residual %.3g, tolerance %.3g)",
+                          be->name, settle, residual, opt->steady_tol);
+            st = BOB_ERR_DIVERGED;
+        }
+    }
+    bob_initial_free(&start);
+    bob_initial_free(&eq);
+    out->steady_seconds = now_seconds() - t0;
+    return st;
 }
 
 static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_run *out,
@@ -1067,6 +1188,9 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
                           "1000");
             return BOB_ERR_INPUT;
         }
+        const bob_backend_ops *be = opt->backend ? opt->backend : &bob_backend_natural;
+        if (be != &bob_backend_natural && be != &bob_backend_rmatrix)
+            return steady_free_other_backend(m, opt, be, out, err);
         return simulate_steady_free(m, opt, out, err);
     }
     if (!m->ndrivers || m->drivers[0].speed == 0) {
@@ -1347,12 +1471,14 @@ bob_status bob_simulate(bob_model *m, const bob_run_options *opt, bob_run *out, 
     memset(out, 0, sizeof *out);
     bob_status st;
     const bob_backend_ops *be = opt->backend ? opt->backend : &bob_backend_natural;
-    if (bob_model_free_running(m) && be != &bob_backend_natural && be != &bob_backend_rmatrix) {
-        /* the engines do not have the chain constraint yet, and ALI3-P's resistances are
-         * not checked (its energy balance misses): refused, not run wrong */
+    if (bob_model_free_running(m) && be != &bob_backend_natural && be != &bob_backend_rmatrix &&
+        be != &bob_backend_ode && be != &bob_backend_mujoco) {
+        /* ALI3-P's resistances are not checked (its energy balance misses): refused, not
+         * run wrong; ODE and MuJoCo hold the chain as a row of their own (engine_chain.h) */
         bob_error_set(err, m, NULL,
                       "the chain constraint (chain.model: constraint) runs on the natural "
-                      "solver's R-matrix method only (--backend natural or rmatrix), not on %s",
+                      "solver's R-matrix method (--backend natural or rmatrix), ode and mujoco, "
+                      "not on %s",
                       be->name);
         return BOB_ERR_INPUT;
     }

@@ -123,7 +123,14 @@ bob_status bob_run_free_revolution(const bob_model *m, bob_run *r, bob_error *er
  * the forcing sampled 24 times a period) and the first Jacobian is the monodromy of the
  * trapezoidal rule's own variational equation along that period; on the reference path
  * it starts from static equilibrium, so that the first iteration is the study's first
- * revolution. */
+ * revolution. A period that fails from a Newton iterate (a full step can throw the state
+ * into a bumper) is run again from the step halved back, up to 10 times. When Newton
+ * fails, or converges to an unstable orbit (multipliers, the eigenvalues of Broyden's
+ * approximation of the monodromy, beyond 1.02 in modulus: with the bumpers a lightly
+ * damped shock can have several periodic motions), the shooting integrates on from the
+ * end of the first period, period after period, to the orbit the bike settles to, within
+ * 2 steady_max_periods periods in all; otherwise BOB_ERR_DIVERGED, "no periodic steady
+ * state found". */
 bob_status bob_simulate(bob_model *m, const bob_run_options *opt, bob_run *out, bob_error *err);
 
 /* The measured spring-damper's stroke over a run: the shortest and longest length it

@@ -9,7 +9,9 @@ set -u
 bobsim=$(realpath "$1")
 # the scratch directory lies in the build tree, beside the program (not in the shared /tmp)
 out=$(mktemp -d "$(dirname "$bobsim")/robust.XXXXXX")
-trap 'rm -rf "$out"' EXIT
+# only the script's own shell removes the scratch directory (a subshell that ran this trap
+# would take the directory from under the checks still to come; say so if one does)
+trap 'if [ "$BASHPID" = "$$" ]; then rm -rf "$out"; else echo "robust.sh: EXIT trap in subshell $BASHPID" >&2; fi' EXIT
 pass=0 fail=0
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL: $*"; }

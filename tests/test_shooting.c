@@ -292,6 +292,15 @@ static void singular_fallback(void)
            "multiplier %.4f\n",
            periods[0], res[0], periods[1], res[1], rate, mu);
     CHECK(periods[0] > 2, "the plain period steps converged in %d periods", periods[0]);
+    /* each plain period step contracts the error by the Floquet multiplier mu, so the
+     * tolerance is reached some log(tol) / log(mu) periods after the first (3 here); a
+     * fallback step taken the wrong way only converges through the second attempt (the
+     * periods integrated on from the first), some 25 periods later */
+    int bound = 1 + (int)ceil(log(tol[0]) / log(mu)) + 2;
+    CHECK(periods[0] <= bound,
+          "the plain period steps needed %d periods, the multiplier %.4f "
+          "allows %d",
+          periods[0], mu, bound);
     CHECK(fabs(rate / mu - 1) < 0.2, "residual falls %.4f per period, the multiplier is %.4f", rate,
           mu);
 }

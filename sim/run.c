@@ -878,6 +878,26 @@ static void free_metrics(const bob_model *m, bob_run *out, long from)
     fm->cadence_fluctuation = (fm->crank_max - fm->crank_min) / crank_mean;
 }
 
+/* Broyden's rank-one update of a shooting Jacobian B (n x n, column-major) after the step
+ * from xprev to x changed the residual from gprev to g: B += (dg - B dx) dx^T / dx^T dx. */
+static void broyden_update(double *B, int n, const double *x, const double *xprev, const double *g,
+                           const double *gprev)
+{
+    double dx[16], dg[16], dd = 0;
+    for (int k = 0; k < n; k++) {
+        dx[k] = x[k] - xprev[k];
+        dg[k] = g[k] - gprev[k];
+        dd += dx[k] * dx[k];
+    }
+    for (int a = 0; dd > 0 && a < n; a++) {
+        double bdx = 0;
+        for (int b = 0; b < n; b++)
+            bdx += B[a + b * n] * dx[b];
+        for (int b = 0; b < n; b++)
+            B[a + b * n] += (dg[a] - bdx) * dx[b] / dd;
+    }
+}
+
 static bob_status simulate_steady_free(bob_model *m, const bob_run_options *opt, bob_run *out,
                                        bob_error *err)
 {
@@ -974,20 +994,8 @@ static bob_status simulate_steady_free(bob_model *m, const bob_run_options *opt,
             }
             if (st != BOB_OK) break;
             have_jacobian = 1;
-        } else { /* Broyden: B += (dg - B du) du^T / du^T du */
-            double du[16], dg[16], dd = 0;
-            for (int k = 0; k < nu; k++) {
-                du[k] = u[k] - uprev[k];
-                dg[k] = g[k] - gprev[k];
-                dd += du[k] * du[k];
-            }
-            for (int a = 0; dd > 0 && a < nu; a++) {
-                double bdu = 0;
-                for (int b = 0; b < nu; b++)
-                    bdu += B[a + b * nu] * du[b];
-                for (int b = 0; b < nu; b++)
-                    B[a + b * nu] += (dg[a] - bdu) * du[b] / dd;
-            }
+        } else {
+            broyden_update(B, nu, u, uprev, g, gprev);
         }
         memcpy(uprev, u, sizeof *u * (size_t)nu);
         memcpy(gprev, g, sizeof *g * (size_t)nu);
@@ -1421,21 +1429,7 @@ static bob_status simulate_steady(bob_model *m, const bob_run_options *opt, bob_
             memcpy(x, px, sizeof *x * (size_t)n);
             continue;
         }
-        if (it > 0) { /* Broyden: B += (dg - B dx) dx^T / dx^T dx */
-            double dx[16], dg[16], dd = 0;
-            for (int k = 0; k < n; k++) {
-                dx[k] = x[k] - xprev[k];
-                dg[k] = g[k] - gprev[k];
-                dd += dx[k] * dx[k];
-            }
-            for (int a = 0; dd > 0 && a < n; a++) {
-                double bdx = 0;
-                for (int b = 0; b < n; b++)
-                    bdx += B[a + b * n] * dx[b];
-                for (int b = 0; b < n; b++)
-                    B[a + b * n] += (dg[a] - bdx) * dx[b] / dd;
-            }
-        }
+        if (it > 0) broyden_update(B, n, x, xprev, g, gprev);
         memcpy(xprev, x, sizeof *x * (size_t)n);
         memcpy(gprev, g, sizeof *g * (size_t)n);
         double lu[256], step[16];
